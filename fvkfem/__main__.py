@@ -1,0 +1,5 @@
+import sys
+
+from fvkfem.cli import main
+
+sys.exit(main())

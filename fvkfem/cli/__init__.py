@@ -1,0 +1,68 @@
+"""Command-line entry point ``fvkfem``.
+
+Thin by design: each sub-command lives in its own module of this package, exposing
+``add_parser(subparsers)`` and ``run(args) -> int``; the work is done elsewhere.
+
+Exit status (design contract): 0 success; 2 invalid input (message on stderr naming
+the key path); 3 numerical failure (with a diagnostic); anything else is a bug.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from fvkfem.errors import InputError, NumericalError
+
+#: sub-command name -> module in this package
+COMMANDS = {
+    "run": "run",
+    "theory": "theory",
+    "stability": "stability",
+    "validate": "validate",
+    "bench": "bench",
+    "schema": "schema",
+}
+
+EXIT_OK, EXIT_INPUT, EXIT_NUMERICAL = 0, 2, 3
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse exits with 2 on bad arguments already; keep the message on stderr."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from fvkfem import __version__
+
+    parser = _Parser(prog="fvkfem", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"fvkfem {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name, module in COMMANDS.items():
+        try:
+            mod = importlib.import_module(f"fvkfem.cli.{module}")
+        except ModuleNotFoundError as exc:  # command not built yet
+            if exc.name != f"fvkfem.cli.{module}":
+                raise
+            continue
+        p = mod.add_parser(sub)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._run(args) or 0)
+    except InputError as exc:
+        print(f"fvkfem: invalid input: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except NumericalError as exc:
+        print(f"fvkfem: numerical failure: {exc}", file=sys.stderr)
+        return EXIT_NUMERICAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
