@@ -19,6 +19,9 @@ if (( ${#missing[@]} )); then
 fi
 python3 -m pip install -q --disable-pip-version-check -e "$here[test,fast]" \
   || python3 -m pip install -q --disable-pip-version-check -e "$here[test]"
+command -v pyenv >/dev/null 2>&1 && pyenv rehash || true
 python3 -c "import gmsh, skfem, meshio, pydantic" \
   || { echo "setup: the Python stack failed to import (see above)"; exit 1; }
+command -v fvkfem >/dev/null 2>&1 \
+  || echo "setup: note: the 'fvkfem' script is not on PATH; use 'python3 -m fvkfem' instead"
 echo "setup: ok"

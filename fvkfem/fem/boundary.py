@@ -1,0 +1,214 @@
+"""Boundary conditions: facet classification, Dirichlet data, rigid-mode removal.
+
+Outer edge r = R_out (always w = 0 there):
+  * ``outer="clamped"``: u = (1-nu) T_pre / Y (x - c) on the outer edge's u DOFs. On the
+    circle this is the design's u = (1-nu) T_pre R_out / Y e_r; using the *linear field*
+    (x - c) also at the P2 edge midpoints (which lie inside the circle on chords) makes the
+    flat state exactly uniform isotropic stress T_pre on the polygonal domain.
+    Parameter ``T_pre`` (Dirichlet data linear in it).
+  * ``outer="load"``: normal traction T_edge n (a load, parameter ``T_edge``); the three
+    in-plane rigid modes are removed by fixing a minimal DOF set, see ``rigid_pin_dofs``.
+  * ``slope="free"`` fixes only the w vertex values on the edge (simply supported);
+    ``slope="clamped"`` also fixes the Morley edge-midpoint normal derivatives ``u_n``.
+Inner edge of an annulus: ``inner="load"`` applies T_in n (n outward of the domain, i.e.
+toward the centre: sigma_rr = T_in), ``inner="free"``/None leaves it traction-free; w is
+free on the inner edge.
+
+Rigid modes under load control: fix u_x, u_y at the leftmost mesh vertex p0 and the
+component of u at the rightmost vertex p1 that is most normal to p1 - p0 (u_y for a
+horizontal chord). This is the minimal statically determinate support: it removes the 2
+translations and the rotation and, for a self-equilibrated load, its reactions vanish, so
+it adds no stress; the problem reports the reactions (``FvKProblem.reactions``) as a check
+(the polygonal contact line leaves an O(h^2) imbalance of in-plane line forces only if the
+chords are not symmetric). No vertical rigid mode exists because w = 0 on the outer edge.
+The matrix stays symmetric positive definite on stable states (no Lagrange multipliers),
+which the stability code needs (Cholesky / inertia tests).
+
+Named boundaries: if the mesh carries ``mesh.boundaries['outer']`` / ``['inner']`` (e.g.
+from the gmsh builder) they are used; otherwise boundary facets are classified by the
+radius of their midpoints about ``center`` (one radius cluster -> all 'outer').
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fvkfem.errors import InputError
+
+
+# --------------------------------------------------------------------------------------
+# geometry helpers
+
+
+def facet_midpoints(mesh, facets) -> np.ndarray:
+    f = mesh.facets[:, facets]
+    return 0.5 * (mesh.p[:, f[0]] + mesh.p[:, f[1]])
+
+
+def boundary_facets(mesh, which: str = "outer", center=(0.0, 0.0)) -> np.ndarray:
+    """Indices of the boundary facets of the 'outer' or 'inner' edge (or 'all')."""
+    if mesh.boundaries is not None and which in mesh.boundaries:
+        return np.asarray(mesh.boundaries[which], dtype=np.int64)
+    bf = mesh.boundary_facets()
+    if which == "all":
+        return bf
+    c = np.asarray(center, dtype=float).reshape(2, 1)
+    r = np.linalg.norm(facet_midpoints(mesh, bf) - c, axis=0)
+    rmin, rmax = r.min(), r.max()
+    if rmax - rmin < 0.05 * rmax:     # a single boundary: a disc
+        if which == "outer":
+            return bf
+        if which == "inner":
+            return np.zeros(0, dtype=np.int64)
+    split = 0.5 * (rmin + rmax)
+    if which == "outer":
+        return bf[r > split]
+    if which == "inner":
+        return bf[r <= split]
+    raise InputError(f"unknown boundary name {which!r}", path="boundary", value=which,
+                     allowed="outer | inner | all")
+
+
+def outer_radius(mesh, center=(0.0, 0.0)) -> float:
+    f = boundary_facets(mesh, "outer", center)
+    v = np.unique(mesh.facets[:, f])
+    return float(np.max(np.linalg.norm(mesh.p[:, v] - np.asarray(center).reshape(2, 1), axis=0)))
+
+
+def disc_elements(mesh, center, R) -> np.ndarray:
+    """Elements whose centroid lies inside |x - c| < R."""
+    cent = mesh.p[:, mesh.t].mean(axis=1)
+    r = np.linalg.norm(cent - np.asarray(center, dtype=float).reshape(2, 1), axis=0)
+    return np.nonzero(r < R)[0]
+
+
+def circle_facets(mesh, center, R, rtol: float = 1e-6) -> np.ndarray:
+    """Interior facets lying on the circle |x - c| = R (both end vertices on it).
+
+    Raises InputError unless they form closed loops (each vertex used exactly twice):
+    the mesh must carry the contact line as mesh edges.
+    """
+    c = np.asarray(center, dtype=float).reshape(2, 1)
+    rv = np.linalg.norm(mesh.p - c, axis=0)
+    on = np.abs(rv - R) <= rtol * max(R, 1e-300)
+    f = mesh.facets
+    cand = np.nonzero(on[f[0]] & on[f[1]] & (mesh.f2t[1] >= 0))[0]
+    # reject long chords across the circle (two circle vertices joined through the inside)
+    length = np.linalg.norm(mesh.p[:, f[0, cand]] - mesh.p[:, f[1, cand]], axis=0)
+    cand = cand[length < 0.5 * R]
+    if cand.size == 0:
+        raise InputError(f"the mesh does not carry the circle r={R} about {tuple(c.ravel())} "
+                         "as interior edges", path="drops", value=R,
+                         allowed="a mesh with the contact line embedded")
+    counts = np.bincount(f[:, cand].ravel(), minlength=mesh.p.shape[1])
+    if np.any(counts[counts > 0] != 2):
+        raise InputError(f"the edges found on the circle r={R} do not form a closed loop",
+                         path="drops", value=R, allowed="a mesh with the contact line embedded")
+    return cand
+
+
+# --------------------------------------------------------------------------------------
+# BC specification
+
+
+@dataclass
+class BoundaryConditions:
+    """Boundary conditions of a disc or annulus (see module docstring).
+
+    outer: 'clamped' (displacement-controlled pre-tension T_pre) | 'load' (traction T_edge)
+    slope: 'free' | 'clamped' at the outer edge (w = 0 there in all cases)
+    inner: None | 'free' | 'load' (traction T_in, annulus only)
+    """
+
+    outer: str = "clamped"
+    pretension: float = 0.0
+    tension: float = 0.0
+    slope: str = "free"
+    inner: str | None = None
+    inner_tension: float = 0.0
+    center: tuple[float, float] = (0.0, 0.0)
+
+    def validate(self):
+        if self.outer not in ("clamped", "load"):
+            raise InputError(f"outer boundary type {self.outer!r}", path="boundary.outer.type",
+                             value=self.outer, allowed="clamped | load")
+        if self.slope not in ("free", "clamped"):
+            raise InputError(f"slope {self.slope!r}", path="boundary.slope", value=self.slope,
+                             allowed="free | clamped")
+        if self.inner not in (None, "free", "load"):
+            raise InputError(f"inner boundary type {self.inner!r}", path="boundary.inner.type",
+                             value=self.inner, allowed="free | load")
+
+
+@dataclass
+class DirichletData:
+    """Fixed DOFs of the full state vector [u, w] and their values.
+
+    values = base + T_pre * per_T_pre (only the u DOFs on a clamped outer edge depend on
+    T_pre).
+    """
+
+    dofs: np.ndarray
+    base: np.ndarray
+    per_T_pre: np.ndarray
+    pinned_rigid: np.ndarray      # subset of dofs fixed only to remove rigid modes
+
+    def values(self, T_pre: float) -> np.ndarray:
+        return self.base + T_pre * self.per_T_pre
+
+
+def rigid_pin_dofs(spaces) -> np.ndarray:
+    """Three u DOFs removing the in-plane rigid modes (see module docstring)."""
+    mesh = spaces.mesh
+    p = mesh.p
+    i0 = int(np.argmin(p[0] - 1e-9 * p[1]))
+    i1 = int(np.argmax(p[0] + 1e-9 * p[1]))
+    d = p[:, i1] - p[:, i0]
+    nd = spaces.basis_u.nodal_dofs  # (2, nverts): u_x, u_y DOF of each vertex
+    comp = 1 if abs(d[0]) >= abs(d[1]) else 0
+    return np.array([nd[0, i0], nd[1, i0], nd[comp, i1]], dtype=np.int64)
+
+
+def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float) -> DirichletData:
+    bc.validate()
+    mesh = spaces.mesh
+    Nu = spaces.Nu
+    outer = boundary_facets(mesh, "outer", bc.center)
+    if outer.size == 0:
+        raise InputError("mesh has no outer boundary", path="mesh")
+    dofs, base, per = [], [], []
+    c = np.asarray(bc.center, dtype=float)
+    pinned = np.zeros(0, dtype=np.int64)
+    if bc.outer == "clamped":
+        du = spaces.basis_u.get_dofs(outer)
+        a = (1.0 - nu) / Y
+        for k, name in enumerate(("u^1", "u^2")):
+            dk = du.all(name)
+            dofs.append(dk)
+            base.append(np.zeros(dk.size))
+            per.append(a * (spaces.basis_u.doflocs[k, dk] - c[k]))
+    else:
+        pinned = rigid_pin_dofs(spaces)
+        dofs.append(pinned)
+        base.append(np.zeros(3))
+        per.append(np.zeros(3))
+    dw = spaces.basis_w.get_dofs(outer)
+    names = ["u"] + (["u_n"] if bc.slope == "clamped" else [])
+    if spaces.elem_w_name != "morley":
+        raise NotImplementedError("boundary conditions are implemented for Morley only "
+                                  "(Argyris needs rotated boundary DOFs)")
+    for name in names:
+        dk = dw.all(name) + Nu
+        dofs.append(dk)
+        base.append(np.zeros(dk.size))
+        per.append(np.zeros(dk.size))
+    dofs = np.concatenate(dofs)
+    base = np.concatenate(base)
+    per = np.concatenate(per)
+    order = np.argsort(dofs)
+    dofs, base, per = dofs[order], base[order], per[order]
+    if np.any(np.diff(dofs) == 0):
+        raise RuntimeError("duplicate Dirichlet DOFs")
+    return DirichletData(dofs=dofs, base=base, per_T_pre=per, pinned_rigid=pinned)

@@ -1,0 +1,195 @@
+"""Energy, residual and exact tangent forms of the Foppl-von Karman plate.
+
+Model (any consistent units; fvkfem uses the nondimensional ones of ``problem.Scales``):
+
+    eps = sym grad u + 1/2 grad w (x) grad w
+    N   = C eps,   C e = Y/(1-nu^2) [ (1-nu) e + nu tr(e) I ]
+    M   = D [ (1-nu) grad grad w + nu lap(w) I ]
+    Pi  = int 1/2 N:eps + 1/2 M:grad grad w  dA  - (work of dead loads)
+
+First variation (residual), test functions v (in-plane) and phi (deflection):
+
+    R_u[v]   = int N : sym grad v
+    R_w[phi] = int (N grad w) . grad phi + D [ (1-nu) H(w):H(phi) + nu lap w lap phi ]
+
+Second variation (tangent), increments du, dw (a = grad dw, b = grad phi, g = grad w):
+
+    K_uu[du, v]   = int C(sym grad du) : sym grad v                       (state independent)
+    K_uw[dw, v]   = int C(sym(g (x) a)) : sym grad v
+    K_ww[dw, phi] = int (S a) . b + c (g.a)(g.b)  +  D * bending
+    with S = N + Y/(2(1+nu)) |g|^2 I  and  c = Y/(2(1-nu)).
+
+(The last line is (N a).b + C(sym(g(x)a)) : (g(x)b) written out.)
+
+Performance: every state-dependent field (grad u, grad w, eps, N, S, N grad w) is computed
+*once* per assembly at the quadrature points (``membrane_fields``) and passed to the forms
+as keyword arrays; the forms only contract them with test/trial functions. The
+state-independent blocks (K_uu, unit bending matrix) are assembled once by the problem.
+Forms are factories returning skfem Bilinear/LinearForms; they do no I/O and solve nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from skfem import BilinearForm, LinearForm
+from skfem.helpers import dd, ddot, dot, grad, sym_grad, trace
+
+# --------------------------------------------------------------------------------------
+# state fields at quadrature points
+
+
+@dataclass
+class MembraneFields:
+    """State-dependent fields at the quadrature points, arrays of shape (..., nelems, nqp)."""
+
+    g: np.ndarray        # grad w, (2, ne, nq)
+    eps: np.ndarray      # membrane strain, (2, 2, ne, nq)
+    N: np.ndarray        # membrane stress resultant, (2, 2, ne, nq)
+    S: np.ndarray        # N + Y/(2(1+nu)) |g|^2 I, (2, 2, ne, nq)
+    Ng: np.ndarray       # N grad w, (2, ne, nq)
+
+    def as_kwargs(self) -> dict:
+        return {"g": self.g, "N": self.N, "S": self.S, "Ng": self.Ng}
+
+
+def constitutive(e: np.ndarray, Y: float, nu: float) -> np.ndarray:
+    """N = C e for a (2, 2, ...) strain array."""
+    tr = e[0, 0] + e[1, 1]
+    N = (1.0 - nu) * e
+    N[0, 0] = N[0, 0] + nu * tr
+    N[1, 1] = N[1, 1] + nu * tr
+    return (Y / (1.0 - nu ** 2)) * N
+
+
+def membrane_fields(basis_u, basis_w, xu: np.ndarray, xw: np.ndarray, Y: float,
+                    nu: float) -> MembraneFields:
+    """Strain, stress and derived fields of the state (xu, xw) at quadrature points."""
+    Gu = basis_u.interpolate(xu).grad          # (2, 2, ne, nq): Gu[i, j] = d u_i / d x_j
+    g = basis_w.interpolate(xw).grad           # (2, ne, nq)
+    eps = 0.5 * (Gu + np.swapaxes(Gu, 0, 1)) + 0.5 * g[:, None] * g[None, :]
+    N = constitutive(eps, Y, nu)
+    gg = g[0] ** 2 + g[1] ** 2
+    S = N.copy()
+    shear = Y / (2.0 * (1.0 + nu))
+    S[0, 0] += shear * gg
+    S[1, 1] += shear * gg
+    Ng = np.einsum("ij...,j...->i...", N, g)
+    return MembraneFields(g=g, eps=eps, N=N, S=S, Ng=Ng)
+
+
+def membrane_energy_density(f: MembraneFields) -> np.ndarray:
+    """1/2 N:eps at quadrature points, (ne, nq)."""
+    return 0.5 * np.einsum("ij...,ij...->...", f.N, f.eps)
+
+
+# --------------------------------------------------------------------------------------
+# state-independent bilinear forms
+
+
+def membrane_linear_form(Y: float, nu: float) -> BilinearForm:
+    """K_uu: int C(sym grad du) : sym grad v."""
+    lam = Y * nu / (1.0 - nu ** 2)
+    mu2 = Y / (1.0 + nu)  # = Y (1-nu)/(1-nu^2)
+
+    @BilinearForm
+    def k_uu(u, v, w):
+        eu = sym_grad(u)
+        ev = sym_grad(v)
+        return mu2 * ddot(eu, ev) + lam * trace(eu) * trace(ev)
+
+    return k_uu
+
+
+def bending_form(D: float, nu: float) -> BilinearForm:
+    """D [ (1-nu) H(w):H(phi) + nu lap w lap phi ] (Kirchhoff plate, element-wise Hessians)."""
+
+    @BilinearForm
+    def k_b(u, v, w):
+        Hu = dd(u)
+        Hv = dd(v)
+        return D * ((1.0 - nu) * ddot(Hu, Hv) + nu * trace(Hu) * trace(Hv))
+
+    return k_b
+
+
+def mass_form(rho: float = 1.0) -> BilinearForm:
+    @BilinearForm
+    def m(u, v, w):
+        return rho * u * v
+
+    return m
+
+
+# --------------------------------------------------------------------------------------
+# state-dependent forms (fields passed as keyword arrays: g, N, S, Ng)
+
+
+def residual_u_form() -> LinearForm:
+    """R_u[v] = int N : grad v  (N symmetric, so N : sym grad v = N : grad v)."""
+
+    @LinearForm
+    def r_u(v, w):
+        return ddot(w.N, grad(v))
+
+    return r_u
+
+
+def residual_w_membrane_form() -> LinearForm:
+    """Membrane part of R_w: int (N grad w) . grad phi (bending part = D K_b w)."""
+
+    @LinearForm
+    def r_w(v, w):
+        return dot(w.Ng, grad(v))
+
+    return r_w
+
+
+def tangent_uw_form(Y: float, nu: float) -> BilinearForm:
+    """K_uw (rows: u tests, columns: w increments). Assemble as asm(form, basis_w, basis_u)."""
+    lam = Y * nu / (1.0 - nu ** 2)
+    mu2 = Y / (1.0 + nu)
+
+    @BilinearForm
+    def k_uw(u, v, w):
+        # u: trial w-increment (scalar), v: test in-plane (vector)
+        a = grad(u)
+        B = sym_grad(v)
+        g = w.g
+        Bg_a = (B[0, 0] * g[0] + B[0, 1] * g[1]) * a[0] + (B[1, 0] * g[0] + B[1, 1] * g[1]) * a[1]
+        return mu2 * Bg_a + lam * dot(g, a) * trace(B)
+
+    return k_uw
+
+
+def tangent_ww_membrane_form(Y: float, nu: float) -> BilinearForm:
+    """Membrane part of K_ww: int (S a).b + Y/(2(1-nu)) (g.a)(g.b)."""
+    c = Y / (2.0 * (1.0 - nu))
+
+    @BilinearForm
+    def k_ww(u, v, w):
+        a = grad(u)
+        b = grad(v)
+        S = w.S
+        g = w.g
+        Sab = (S[0, 0] * a[0] + S[0, 1] * a[1]) * b[0] + (S[1, 0] * a[0] + S[1, 1] * a[1]) * b[1]
+        return Sab + c * dot(g, a) * dot(g, b)
+
+    return k_ww
+
+
+def prestress_geometric_form() -> BilinearForm:
+    """Geometric stiffness of a given membrane stress field N0 (kwarg ``N``): int (N0 a).b.
+
+    Useful for linear buckling / pre-tensioned linear plates (D lap^2 w - div(N0 grad w)).
+    """
+
+    @BilinearForm
+    def k_g(u, v, w):
+        a = grad(u)
+        b = grad(v)
+        N = w.N
+        return (N[0, 0] * a[0] + N[0, 1] * a[1]) * b[0] + (N[1, 0] * a[0] + N[1, 1] * a[1]) * b[1]
+
+    return k_g

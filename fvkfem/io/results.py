@@ -1,0 +1,211 @@
+"""Run records: ``summary.json``, the log, checkpoints -- written so nothing is lost.
+
+Every write is atomic (temporary file + ``os.replace``), so an interrupted run leaves the
+previous complete file, never a truncated one. The summary is written as soon as the run
+starts (``converged: false, status: running``) and rewritten after every phase.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: keys every summary.json carries (design contract, "Interfaces")
+SUMMARY_KEYS: tuple[str, ...] = (
+    "converged", "dofs", "wall_time_s", "newton_iterations", "center_deflection",
+    "T_I", "T_O", "phi", "wrinkles", "theory", "diagnostics",
+)
+
+
+def _jsonable(obj: Any) -> Any:
+    """Convert numpy scalars/arrays and non-finite floats into strict JSON values.
+
+    Non-finite numbers become ``null`` (JSON has no NaN); callers are expected to put a
+    diagnostic next to any such value, so nothing is silently wrong.
+    """
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        return x if math.isfinite(x) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (same-directory temp file + rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Atomically write strict JSON (no NaN/Infinity)."""
+    atomic_write_text(Path(path), json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n")
+
+
+def save_npz(path: Path, **arrays: Any) -> None:
+    """Atomically save arrays (checkpoints, profiles) as ``.npz``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".npz")
+    os.close(fd)
+    try:
+        np.savez(tmp, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def machine_info() -> dict[str, Any]:
+    """What the run ran on (for reports): host, CPU count, Python and key library versions."""
+    info: dict[str, Any] = {
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "cpu_count": os.cpu_count(),
+    }
+    for mod in ("numpy", "scipy", "skfem", "gmsh", "meshio"):
+        try:
+            info[mod] = __import__(mod).__version__
+        except Exception:  # pragma: no cover - optional
+            info[mod] = None
+    try:
+        with open("/proc/meminfo") as fh:
+            kb = int(fh.readline().split()[1])
+        info["memory_gb"] = round(kb / 1024**2, 1)
+    except OSError:  # pragma: no cover
+        pass
+    return info
+
+
+@dataclass
+class RunRecord:
+    """The output folder of one run: summary, log, phase timings, diagnostics.
+
+    Usage::
+
+        rec = RunRecord(out_dir, name="quickstart")
+        with rec.phase("mesh"):
+            ...
+        rec.update(T_I=..., converged=True)
+        rec.finish()
+    """
+
+    out_dir: Path
+    name: str = "run"
+    verbose: bool = True
+    summary: dict[str, Any] = field(default_factory=dict)
+    _t0: float = field(default_factory=time.perf_counter)
+
+    def __post_init__(self) -> None:
+        self.out_dir = Path(self.out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.summary = {
+            "name": self.name,
+            "status": "running",
+            "reason": None,
+            "converged": False,
+            "dofs": None,
+            "wall_time_s": 0.0,
+            "newton_iterations": None,
+            "center_deflection": None,
+            "T_I": None,
+            "T_O": None,
+            "phi": None,
+            "phi_method": None,
+            "wrinkles": None,
+            "theory": None,
+            "diagnostics": [],
+            "timings_s": {},
+            "machine": machine_info(),
+        }
+        self._log_path = self.out_dir / "run.log"
+        self._log_path.write_text("")
+        self.write()
+
+    # -- logging -------------------------------------------------------------------
+    def log(self, message: str) -> None:
+        """Append a time-stamped line to ``run.log`` (and echo it when verbose)."""
+        line = f"[{time.perf_counter() - self._t0:9.2f} s] {message}"
+        with open(self._log_path, "a", encoding="utf-8") as fh:
+            fh.write(line + "\n")
+        if self.verbose:
+            print(line, flush=True)
+
+    def diagnose(self, message: str) -> None:
+        """Record a diagnostic string in the summary (and the log)."""
+        if message not in self.summary["diagnostics"]:
+            self.summary["diagnostics"].append(message)
+        self.log(f"diagnostic: {message}")
+
+    # -- phases ----------------------------------------------------------------------
+    def phase(self, name: str) -> "_Phase":
+        """Context manager timing one phase; the summary is rewritten when it ends."""
+        return _Phase(self, name)
+
+    # -- summary ---------------------------------------------------------------------
+    def update(self, **values: Any) -> None:
+        """Merge values into the summary and rewrite ``summary.json`` atomically."""
+        self.summary.update(values)
+        self.write()
+
+    def write(self) -> None:
+        self.summary["wall_time_s"] = time.perf_counter() - self._t0
+        write_json(self.out_dir / "summary.json", self.summary)
+
+    def finish(self, status: str = "ok", reason: str | None = None) -> dict[str, Any]:
+        """Final write: ``status`` is ok | failed | interrupted."""
+        self.summary["status"] = status
+        self.summary["reason"] = reason
+        if status != "ok":
+            self.summary["converged"] = False
+        self.write()
+        self.log(f"finished: {status}" + (f" ({reason})" if reason else ""))
+        return self.summary
+
+
+class _Phase:
+    def __init__(self, rec: RunRecord, name: str):
+        self.rec, self.name = rec, name
+
+    def __enter__(self) -> "_Phase":
+        self.t = time.perf_counter()
+        self.rec.log(f"{self.name} ...")
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        dt = time.perf_counter() - self.t
+        timings = self.rec.summary["timings_s"]
+        timings[self.name] = timings.get(self.name, 0.0) + dt
+        self.rec.log(f"{self.name} done in {dt:.2f} s" + ("" if exc is None else " (failed)"))
+        self.rec.write()

@@ -1,0 +1,1 @@
+"""Validation cases: registry, checks and the report writer (``fvkfem validate``)."""
