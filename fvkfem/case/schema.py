@@ -17,10 +17,13 @@ Units: SI throughout (m, Pa, N/m); angles in degrees.
 from __future__ import annotations
 
 import math
+import types
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import (Annotated, Any, Iterator, Literal, Optional, Union, get_args,
+                    get_origin)
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic.fields import FieldInfo
 
 from fvkfem.errors import InputError
 
@@ -35,10 +38,11 @@ def key(default: Any = ..., *, doc: str, unit: str | None = None,
 
     ``hint_low`` / ``hint_high`` are appended to the error when the value is below /
     above the declared range (typically a units mix-up); ``type_text`` overrides the
-    type shown in the reference.
+    type shown in the reference; ``range_text`` documents a range enforced inside the
+    type (e.g. on one member of a union).
     """
     extra = {"unit": unit, "hint_low": hint_low, "hint_high": hint_high,
-             "type_text": type_text}
+             "type_text": type_text, "range_text": range_text}
     extra = {k: v for k, v in extra.items() if v is not None}
     return Field(default, description=doc, json_schema_extra=extra or None, **constraints)
 
@@ -166,8 +170,9 @@ class Continuation(Section):
     """March one parameter from ``start`` to ``stop`` (default: the case's value)."""
 
     parameter: Literal["bendability", "pretension", "pressure"] = key(
-        doc="bendability: epsilon^-1 = gamma R^2 / B (B varied); pretension: the outer "
-            "tension (T_pre or T_edge); pressure: loads.pressure")
+        doc="bendability: epsilon^-1 = T_ref L^2 / B, B varied (gamma R^2 / B with "
+            "drops, T_in R_in^2 / B for an annulus); pretension: the outer tension "
+            "(T_pre or T_edge); pressure: loads.pressure")
     start: float = key(doc="initial value, in the parameter's unit (epsilon^-1: 1; "
                            "pretension: N/m; pressure: Pa)")
     stop: Optional[float] = key(None, doc="final value; null = the case's physical value")
@@ -276,6 +281,8 @@ def show_value(value: Any, limit: int = 60) -> str:
         kind = "mapping" if isinstance(value, dict) else "list"
         return f"a {kind} of {len(value)} items"
     text = repr(value)
+    if isinstance(value, float) and len(text) > 12:
+        text = f"{value:.6g}"
     if len(text) > limit:
         text = text[: limit - 3] + "..."
     if isinstance(value, str):
@@ -441,3 +448,137 @@ def _continuation_problems(case: Case, cont: Continuation) -> list[Problem]:
         out.append(Problem("continuation.start", cont.start,
                            f"a value different from stop = {stop:g}"))
     return out
+
+
+# ----------------------------------------------------------------------------- reference
+# Introspection of the declarations above: used by the loader's messages and by the
+# generated reference (fvkfem schema). Nothing here restates a key.
+
+
+def field_extra(field: FieldInfo) -> dict[str, Any]:
+    """The ``key()`` extras of a field (unit, hints, type_text, range_text)."""
+    extra = field.json_schema_extra
+    return dict(extra) if isinstance(extra, dict) else {}
+
+
+def inner_models(annotation: Any) -> list[type[BaseModel]]:
+    """Section models reachable through Optional / Union / list / Annotated."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    out: list[type[BaseModel]] = []
+    for arg in get_args(annotation):
+        out.extend(inner_models(arg))
+    return out
+
+
+def type_text(annotation: Any) -> str:
+    """Human-readable type of an annotation."""
+    origin = get_origin(annotation)
+    if origin is Annotated:
+        return type_text(get_args(annotation)[0])
+    if origin is Literal:
+        return " | ".join(str(a) for a in get_args(annotation))
+    if origin in (Union, types.UnionType):
+        return " | ".join(type_text(a) for a in get_args(annotation))
+    if origin is list:
+        return f"list of {type_text(get_args(annotation)[0])}"
+    if origin is tuple:
+        return "[" + ", ".join(type_text(a) for a in get_args(annotation)) + "]"
+    if annotation is type(None):
+        return "null"
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return "mapping"
+    return {float: "number", int: "integer", bool: "true | false",
+            str: "string"}.get(annotation, str(annotation))
+
+
+def field_type_text(field: FieldInfo) -> str:
+    return field_extra(field).get("type_text") or type_text(field.annotation)
+
+
+def range_text(field: FieldInfo, name: str = "value") -> str:
+    """The declared range, e.g. ``0 < thickness <= 0.1``; '' when unbounded."""
+    extra = field_extra(field)
+    if "range_text" in extra:
+        return extra["range_text"]
+    c: dict[str, Any] = {}
+    for m in field.metadata:
+        for attr in ("gt", "ge", "lt", "le", "min_length", "max_length", "pattern"):
+            if getattr(m, attr, None) is not None:
+                c[attr] = getattr(m, attr)
+    lo = f"{c['gt']:g} < " if "gt" in c else f"{c['ge']:g} <= " if "ge" in c else ""
+    hi = f" < {c['lt']:g}" if "lt" in c else f" <= {c['le']:g}" if "le" in c else ""
+    parts = [f"{lo}{name}{hi}"] if (lo or hi) else []
+    if "max_length" in c:
+        parts.append(f"length {c.get('min_length', 0)}..{c['max_length']}")
+    if "pattern" in c:
+        parts.append(f"matching {c['pattern']}")
+    return "; ".join(parts)
+
+
+def allowed_text(field: FieldInfo, name: str | None = None) -> str:
+    """What a key accepts: type, range and unit, from its declaration."""
+    extra = field_extra(field)
+    parts = [field_type_text(field)]
+    rng = range_text(field, name or "value")
+    if rng:
+        parts.append(rng)
+    text = ", ".join(parts)
+    if extra.get("unit"):
+        text += f" [{extra['unit']}]"
+    subs = inner_models(field.annotation)
+    if len(subs) == 1:
+        text += " with keys " + ", ".join(subs[0].model_fields)
+    return text
+
+
+def default_text(field: FieldInfo) -> str:
+    if field.is_required():
+        return "required"
+    d = field.default
+    if d is None:
+        return "null"
+    if isinstance(d, BaseModel):
+        return "see the keys below"
+    if isinstance(d, bool):
+        return "true" if d else "false"
+    if isinstance(d, float):
+        return f"{d:g}"
+    return str(d) if not isinstance(d, list) else repr(d)
+
+
+@dataclass(frozen=True)
+class KeyDecl:
+    """One declared key as the reference shows it."""
+
+    path: str          # e.g. "boundary.outer.pretension", "drops[].radius"
+    type: str
+    unit: str
+    default: str
+    range: str
+    doc: str
+    when: str = ""     # e.g. "type: clamped" for a discriminated-union member
+    is_section: bool = False
+    hint_low: str = ""   # shown when the value is below the range (units mix-up)
+    hint_high: str = ""  # shown when the value is above the range
+
+
+def iter_keys(model: type[BaseModel] = Case, prefix: str = "",
+              when: str = "") -> Iterator[KeyDecl]:
+    """Every declared key, depth first, in declaration order."""
+    for name, field in model.model_fields.items():
+        path = f"{prefix}.{name}" if prefix else name
+        subs = inner_models(field.annotation)
+        is_list = get_origin(field.annotation) is list
+        extra = field_extra(field)
+        yield KeyDecl(path, field_type_text(field), extra.get("unit", ""),
+                      default_text(field), range_text(field, name),
+                      field.description or "", when, bool(subs),
+                      extra.get("hint_low", ""), extra.get("hint_high", ""))
+        child = f"{path}[]" if is_list else path
+        if len(subs) == 1:
+            yield from iter_keys(subs[0], child, when)
+        else:
+            for sub in subs:
+                tag = get_args(sub.model_fields["type"].annotation)[0]
+                yield from iter_keys(sub, child, f"type: {tag}")

@@ -1,0 +1,27 @@
+"""FEM core of fvkfem: spaces, forms (energy / residual / exact tangent), loads, BCs and
+the problem protocol that numerics (Newton, continuation, stability) talks to.
+
+Quick use (nondimensional: lengths / R, forces per length / Y)::
+
+    from fvkfem.fem import FvKProblem, BoundaryConditions, DropLoad
+    from fvkfem.numerics.newton import newton
+    P = FvKProblem(mesh, Y=1.0, nu=0.3, D=B / (Y * R**2),
+                   loads=[DropLoad(1.0, center=(0, 0), gamma=gamma / Y, theta=theta_rad)],
+                   bc=BoundaryConditions("clamped", pretension=T_pre / Y, slope="free"),
+                   element="morley")            # or "hhj"
+    res = newton(P, P.initial_state())          # raises ConvergenceError on failure
+    u, w = P.split(res.x)
+
+Elements: 'morley' (default; w Morley with the membrane coupling through the conforming
+P2 companion E w, robust when bending is weak) and 'hhj' (mixed Hellan-Herrmann-Johnson,
+w in P2, moments in HHJ1: a saddle point, see ``FvKProblem.inertia_offset``).
+"""
+
+from .boundary import BoundaryConditions, boundary_facets, circle_facets, disc_elements
+from .loads import DropLoad, EdgeTraction, UniformPressure
+from .problem import FvKProblem, ParameterView, Scales
+from .spaces import Spaces, make_spaces
+
+__all__ = ["BoundaryConditions", "DropLoad", "EdgeTraction", "FvKProblem", "ParameterView",
+           "Scales", "Spaces", "UniformPressure", "boundary_facets", "circle_facets",
+           "disc_elements", "make_spaces"]

@@ -8,8 +8,11 @@ Outer edge r = R_out (always w = 0 there):
     Parameter ``T_pre`` (Dirichlet data linear in it).
   * ``outer="load"``: normal traction T_edge n (a load, parameter ``T_edge``); the three
     in-plane rigid modes are removed by fixing a minimal DOF set, see ``rigid_pin_dofs``.
-  * ``slope="free"`` fixes only the w vertex values on the edge (simply supported);
-    ``slope="clamped"`` also fixes the Morley edge-midpoint normal derivatives ``u_n``.
+  * Morley: ``slope="free"`` fixes only the w vertex values on the edge (simply
+    supported); ``slope="clamped"`` also fixes the edge-midpoint normal derivatives ``u_n``.
+    HHJ: w = 0 fixes all P2 DOFs of the edge; the clamped slope is natural, ``slope="free"``
+    fixes the normal-normal moment DOFs of the edge (M_nn = 0); a free inner edge fixes
+    M_nn = 0 there too (for Morley a free edge is natural).
 Inner edge of an annulus: ``inner="load"`` applies T_in n (n outward of the domain, i.e.
 toward the centre: sigma_rr = T_in), ``inner="free"``/None leaves it traction-free; w is
 free on the inner edge.
@@ -84,11 +87,12 @@ def disc_elements(mesh, center, R) -> np.ndarray:
     return np.nonzero(r < R)[0]
 
 
-def circle_facets(mesh, center, R, rtol: float = 1e-6) -> np.ndarray:
+def circle_facets(mesh, center, R, rtol: float = 1e-6, allow_open: bool = True) -> np.ndarray:
     """Interior facets lying on the circle |x - c| = R (both end vertices on it).
 
-    Raises InputError unless they form closed loops (each vertex used exactly twice):
-    the mesh must carry the contact line as mesh edges.
+    Raises InputError unless they form closed loops (each vertex used exactly twice) or,
+    with ``allow_open``, arcs ending on the mesh boundary (a sector): the mesh must carry
+    the contact line as mesh edges.
     """
     c = np.asarray(center, dtype=float).reshape(2, 1)
     rv = np.linalg.norm(mesh.p - c, axis=0)
@@ -103,7 +107,12 @@ def circle_facets(mesh, center, R, rtol: float = 1e-6) -> np.ndarray:
                          "as interior edges", path="drops", value=R,
                          allowed="a mesh with the contact line embedded")
     counts = np.bincount(f[:, cand].ravel(), minlength=mesh.p.shape[1])
-    if np.any(counts[counts > 0] != 2):
+    bad = np.nonzero((counts > 0) & (counts != 2))[0]
+    if allow_open and bad.size:
+        on_bnd = np.zeros(mesh.p.shape[1], dtype=bool)
+        on_bnd[mesh.facets[:, mesh.boundary_facets()].ravel()] = True
+        bad = bad[~((counts[bad] == 1) & on_bnd[bad])]
+    if bad.size:
         raise InputError(f"the edges found on the circle r={R} do not form a closed loop",
                          path="drops", value=R, allowed="a mesh with the contact line embedded")
     return cand
@@ -171,7 +180,47 @@ def rigid_pin_dofs(spaces) -> np.ndarray:
     return np.array([nd[0, i0], nd[1, i0], nd[comp, i1]], dtype=np.int64)
 
 
-def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float) -> DirichletData:
+def periodic_relations(spaces, periodic):
+    """Cyclic-symmetry relations y[slave] = sum_j c_j y[master_j] of a sector.
+
+    ``periodic``: object with ``left``, ``right`` (paired vertex indices, p_left =
+    Rot(angle) p_right), ``angle``, ``facets_left``, ``facets_right`` (paired facets),
+    e.g. ``fvkfem.geometry.Periodic``. Relations: u_L = Rot u_R (vector P2: vertices and
+    edge midpoints); w_L = w_R at vertices; Morley u_n: the DOF is the *outward* normal
+    derivative on boundary facets and Rot n_R = -n_L, so u_n,L = -u_n,R.
+    Returns (slave, master, coeff) arrays of the full vector (w offset by Nu); a vertex
+    paired with itself (the apex of a disc sector) gives no relation (its u is fixed to 0
+    by ``dirichlet_data``).
+    """
+    if spaces.elem_w_name != "morley":
+        raise NotImplementedError("cyclic sectors are implemented for the Morley element only")
+    Nu = spaces.Nu
+    c, s = np.cos(periodic.angle), np.sin(periodic.angle)
+    bu, bw = spaces.basis_u, spaces.basis_w
+    L = np.asarray(periodic.left, dtype=np.int64)
+    Rr = np.asarray(periodic.right, dtype=np.int64)
+    keep = L != Rr
+    L, Rr = L[keep], Rr[keep]
+    fL = np.asarray(periodic.facets_left, dtype=np.int64)
+    fR = np.asarray(periodic.facets_right, dtype=np.int64)
+    sl, ms, co = [], [], []
+
+    def rot(dL, dR):   # dL, dR: (2, n) x/y DOFs of paired entities
+        for (i, j, cij) in ((0, 0, c), (0, 1, -s), (1, 0, s), (1, 1, c)):
+            sl.append(dL[i]); ms.append(dR[j]); co.append(np.full(dL.shape[1], cij))
+
+    rot(bu.nodal_dofs[:, L], bu.nodal_dofs[:, Rr])
+    rot(bu.facet_dofs[:, fL], bu.facet_dofs[:, fR])
+    sl.append(bw.nodal_dofs[0, L] + Nu); ms.append(bw.nodal_dofs[0, Rr] + Nu)
+    co.append(np.ones(L.size))
+    sl.append(bw.facet_dofs[0, fL] + Nu); ms.append(bw.facet_dofs[0, fR] + Nu)
+    co.append(-np.ones(fL.size))
+    return (np.concatenate(sl).astype(np.int64), np.concatenate(ms).astype(np.int64),
+            np.concatenate(co))
+
+
+def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float,
+                   periodic=None) -> DirichletData:
     bc.validate()
     mesh = spaces.mesh
     Nu = spaces.Nu
@@ -189,18 +238,54 @@ def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float) -> Diric
             dofs.append(dk)
             base.append(np.zeros(dk.size))
             per.append(a * (spaces.basis_u.doflocs[k, dk] - c[k]))
-    else:
+    elif periodic is None:
         pinned = rigid_pin_dofs(spaces)
         dofs.append(pinned)
         base.append(np.zeros(3))
         per.append(np.zeros(3))
+    else:
+        # cyclic sector: translations are excluded by the periodicity, the rotation about
+        # the origin is not: pin the tangential (y) displacement of the outermost vertex
+        # of the master side theta = 0
+        R = np.asarray(periodic.right, dtype=np.int64)
+        k = R[np.argmax(np.hypot(*mesh.p[:, R]))]
+        pinned = np.array([spaces.basis_u.nodal_dofs[1, k]], dtype=np.int64)
+        dofs.append(pinned)
+        base.append(np.zeros(1))
+        per.append(np.zeros(1))
+    if periodic is not None:
+        # apex of a disc sector (vertex paired with itself): u = Rot u  =>  u = 0
+        apex = np.asarray(periodic.left)[np.asarray(periodic.left) == np.asarray(periodic.right)]
+        for k in apex:
+            dk = spaces.basis_u.nodal_dofs[:, int(k)].astype(np.int64)
+            dk = dk[~np.isin(dk, np.concatenate(dofs))]
+            dofs.append(dk)
+            base.append(np.zeros(dk.size))
+            per.append(np.zeros(dk.size))
     dw = spaces.basis_w.get_dofs(outer)
-    names = ["u"] + (["u_n"] if bc.slope == "clamped" else [])
-    if spaces.elem_w_name != "morley":
-        raise NotImplementedError("boundary conditions are implemented for Morley only "
-                                  "(Argyris needs rotated boundary DOFs)")
-    for name in names:
-        dk = dw.all(name) + Nu
+    Nw = spaces.Nw
+    if spaces.elem_w_name == "morley":
+        names = ["u"] + (["u_n"] if bc.slope == "clamped" else [])
+        wd = [dw.all(name) for name in names]
+    elif spaces.elem_w_name == "hhj":
+        # w = 0 on the edge: every P2 DOF there. Clamped slope is natural in HHJ
+        # (s_nn free); simply supported fixes s_nn = 0 (all HHJ DOFs of the edge facets).
+        wd = [dw.all()]
+        sdofs = []
+        if bc.slope == "free":
+            sdofs.append(spaces.basis_s.get_dofs(outer).all())
+        inner = boundary_facets(mesh, "inner", bc.center)
+        if inner.size:      # free inner edge: M_nn = 0
+            sdofs.append(spaces.basis_s.get_dofs(inner).all())
+        for sd in sdofs:
+            dk = np.asarray(sd, dtype=np.int64) + Nu + Nw
+            dofs.append(dk)
+            base.append(np.zeros(dk.size))
+            per.append(np.zeros(dk.size))
+    else:
+        raise NotImplementedError(f"boundary conditions for element {spaces.elem_w_name!r}")
+    for dk in wd:
+        dk = np.asarray(dk, dtype=np.int64) + Nu
         dofs.append(dk)
         base.append(np.zeros(dk.size))
         per.append(np.zeros(dk.size))

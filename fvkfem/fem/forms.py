@@ -33,7 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from skfem import BilinearForm, LinearForm
+from skfem import BilinearForm, LinearForm, asm
 from skfem.helpers import dd, ddot, dot, grad, sym_grad, trace
 
 # --------------------------------------------------------------------------------------
@@ -193,3 +193,60 @@ def prestress_geometric_form() -> BilinearForm:
         return (N[0, 0] * a[0] + N[0, 1] * a[1]) * b[0] + (N[1, 0] * a[0] + N[1, 1] * a[1]) * b[1]
 
     return k_g
+
+
+def mass_form_vector(rho: float = 1.0) -> BilinearForm:
+    @BilinearForm
+    def m(u, v, w):
+        return rho * dot(u, v)
+
+    return m
+
+
+# --------------------------------------------------------------------------------------
+# Hellan-Herrmann-Johnson (mixed) bending
+
+
+def hhj_blocks(spaces, nu: float):
+    """HHJ bending blocks for D = 1 on ``spaces`` (w: P2 Lagrange with Hessians, s: HHJ1):
+
+    A[s, t] = int C_b^-1 s : t   with C_b^-1 s = (s - nu/(1+nu) tr(s) I)/(1-nu)  (D = 1)
+    B[w, s] = sum_T int_T s : H(w) - sum_interior int s_nn [d_n w] - int_bdry s_nn d_n w
+
+    The moment unknown is s = M/D, so the Lagrangian D (w^T B s - 1/2 s^T A s) has every
+    bending block proportional to D. Returns (A (Ns x Ns), B (Nw x Ns)).
+    """
+    from skfem import FacetBasis, InteriorFacetBasis
+    mesh = spaces.mesh
+    bs, bw = spaces.basis_s, spaces.basis_w
+    c1 = 1.0 / (1.0 - nu)
+    c2 = nu / (1.0 + nu)
+
+    @BilinearForm
+    def a(s, t, w):
+        return c1 * (ddot(s, t) - c2 * trace(s) * trace(t))
+
+    @BilinearForm
+    def bcell(s, v, w):
+        return ddot(s, dd(v))
+
+    @BilinearForm
+    def bfacet(s, v, w):
+        n = w.n0
+        snn = n[0] * (s[0, 0] * n[0] + s[0, 1] * n[1]) + n[1] * (s[1, 0] * n[0] + s[1, 1] * n[1])
+        return snn * dot(grad(v), n)
+
+    A = asm(a, bs).tocsr()
+    B = asm(bcell, bs, bw)
+    q = spaces.intorder
+    inner = np.nonzero(mesh.f2t[1] >= 0)[0]
+    fs0 = InteriorFacetBasis(mesh, spaces.new_s_element(), facets=inner, side=0, intorder=q)
+    for side, sign in ((0, 1.0), (1, -1.0)):
+        fw = InteriorFacetBasis(mesh, spaces.new_w_element(), facets=inner, side=side,
+                                intorder=q)
+        B = B - sign * asm(bfacet, fs0, fw, n0=fs0.normals)
+    bnd = mesh.boundary_facets()
+    fsb = FacetBasis(mesh, spaces.new_s_element(), facets=bnd, intorder=q)
+    fwb = FacetBasis(mesh, spaces.new_w_element(), facets=bnd, intorder=q)
+    B = B - asm(bfacet, fsb, fwb, n0=fsb.normals)
+    return A, B.tocsr()

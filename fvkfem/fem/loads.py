@@ -12,8 +12,9 @@ An edge traction T acts as T n with n the *outward* normal of the domain: on an 
 it pulls outward (T e_r), on the inner edge of an annulus it pulls toward the centre
 (sigma_rr = T at R_in).
 
-Nonconforming w (Morley): w is discontinuous across interior edges except at vertices, so a
-line load on interior edges acts on the average of both sides' traces.
+Nonconforming w (Morley): w is discontinuous across interior edges except at vertices.
+All loads on w act on its conforming P2 companion Ew (``spaces.E``), so line loads on
+interior edges are unambiguous; F_w = E^T F_c.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from skfem import Basis, FacetBasis, InteriorFacetBasis, LinearForm
+from skfem import Basis, ElementTriP2, FacetBasis, InteriorFacetBasis, LinearForm
 from skfem.helpers import dot
 
 from fvkfem.errors import InputError
@@ -40,18 +41,21 @@ class LoadVector:
     info: dict = field(default_factory=dict)
 
 
-def _unit_pressure_vector(spaces: Spaces, elements=None, intorder=None) -> np.ndarray:
-    """int_{elements} (-1) * phi dA on the w space (pressure toward -z per unit value)."""
+def _unit_pressure_vector(spaces: Spaces, elements=None, intorder=None):
+    """int_{elements} (-1) * (E phi) dA: pressure toward -z per unit value.
+
+    Loads act on the conforming companion Ew of w (P2 Lagrange, see spaces.enriching_
+    operator), the same field the membrane strain uses; F_w = E^T F_c.
+    """
     mesh = spaces.mesh
     kw = {} if elements is None else {"elements": np.asarray(elements)}
-    basis = Basis(mesh, spaces.new_w_element(), intorder=intorder or spaces.intorder, **kw)
+    basis = Basis(mesh, ElementTriP2(), intorder=intorder or spaces.intorder, **kw)
 
     @LinearForm
     def f(v, w):
         return -1.0 * v
 
-    from skfem import asm
-    return asm(f, basis), float(np.sum(basis.dx))
+    return spaces.E.T @ f.assemble(basis), float(np.sum(basis.dx))
 
 
 @dataclass
@@ -104,7 +108,8 @@ class DropLoad:
             raise InputError("no element inside the drop's contact line", path="drops.radius",
                              value=R, allowed="a contact line the mesh resolves")
         Fw_p, area = _unit_pressure_vector(spaces, wet)
-        facets = circle_facets(mesh, c, R, rtol=self.rtol)
+        facets = circle_facets(mesh, c, R, rtol=self.rtol,
+                               allow_open=True)
         qorder = max(spaces.intorder, 6)
 
         def e_r(x):
@@ -122,11 +127,8 @@ class DropLoad:
         fb_u = InteriorFacetBasis(mesh, spaces.new_u_element(), facets=facets, intorder=qorder,
                                   side=0)
         Fu = f_inplane.assemble(fb_u)
-        Fw_line = np.zeros(spaces.Nw)
-        for side in (0, 1):
-            fb_w = InteriorFacetBasis(mesh, spaces.new_w_element(), facets=facets,
-                                      intorder=qorder, side=side)
-            Fw_line += 0.5 * f_vert.assemble(fb_w)
+        fb_c = InteriorFacetBasis(mesh, ElementTriP2(), facets=facets, intorder=qorder, side=0)
+        Fw_line = spaces.E.T @ f_vert.assemble(fb_c)
         perimeter = float(np.sum(fb_u.dx))
         p_unit = 2.0 * st / R
         line_z = st * perimeter

@@ -14,12 +14,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import scipy.sparse as sp
 from skfem import Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVector, MeshTri
 
 from fvkfem.errors import InputError
 
 #: deflection elements implemented in the energy/residual/tangent forms
-W_ELEMENTS = ("morley", "argyris")
+W_ELEMENTS = ("morley", "hhj")
 
 
 def _make_w_element(name: str):
@@ -27,11 +28,15 @@ def _make_w_element(name: str):
     name = name.lower()
     if name == "morley":
         return ElementTriMorley()
+    if name == "hhj":
+        from skfem.element import ElementTriP2G   # global P2 with Hessians (fresh object)
+        return ElementTriP2G()
     if name == "argyris":
-        from skfem import ElementTriArgyris
-        return ElementTriArgyris()
+        raise InputError("the Argyris element is not implemented yet (boundary conditions on "
+                         "curved edges need rotated DOFs)", path="discretization.element",
+                         value=name, allowed="morley | hhj")
     raise InputError(f"unknown deflection element {name!r}", path="discretization.element",
-                     value=name, allowed="morley | argyris")
+                     value=name, allowed="morley | hhj")
 
 
 def _make_u_element(degree: int):
@@ -57,10 +62,21 @@ class Spaces:
     mesh: MeshTri
     basis_u: Basis
     basis_w: Basis
+    basis_c: Basis          # conforming scalar P2 ("companion" space of w)
+    E: sp.csr_matrix        # enriching operator w (plate element) -> P2 conforming, (Nc, Nw)
     elem_w_name: str
     u_degree: int
     intorder: int
+    basis_s: Basis | None = None   # HHJ moments (element 'hhj' only)
     info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def Ns(self) -> int:
+        return 0 if self.basis_s is None else self.basis_s.N
+
+    def new_s_element(self):
+        from skfem import ElementTriHHJ1
+        return ElementTriHHJ1()
 
     @property
     def Nu(self) -> int:
@@ -69,6 +85,10 @@ class Spaces:
     @property
     def Nw(self) -> int:
         return self.basis_w.N
+
+    @property
+    def Nc(self) -> int:
+        return self.basis_c.N
 
     @property
     def N(self) -> int:
@@ -94,17 +114,70 @@ def make_spaces(mesh: MeshTri, element: str = "morley", u_degree: int = 2,
                 intorder: int | None = None) -> Spaces:
     """Build fresh u and w bases on ``mesh`` with a shared quadrature rule.
 
-    ``intorder`` defaults to 4 for Morley (exact for the quartic membrane energy of
-    P2 u / quadratic w) and 8 for Argyris (quintic w: |grad w|^4 is degree 16, so 8 is
-    not exact for the nonlinear terms; 8 is a compromise, exact for the bending energy).
+    ``intorder`` defaults to 4: exact for the quartic membrane energy of P2 u / quadratic w
+    (Morley, or P2 w of the HHJ mixed element, whose moments are linear).
+
+    Elements: 'morley' (w: Morley, 6 DOFs: vertex values + edge normal derivatives) and
+    'hhj' (Hellan-Herrmann-Johnson mixed: w in P2 Lagrange, moments in HHJ1 with
+    normal-normal continuity; a saddle-point system).
     """
     if not isinstance(mesh, MeshTri):
         raise InputError("mesh must be a skfem.MeshTri", path="mesh", value=type(mesh).__name__,
                          allowed="MeshTri")
     name = element.lower()
     if intorder is None:
-        intorder = 4 if name == "morley" else 8
+        intorder = 4
     basis_w = Basis(mesh, _make_w_element(name), intorder=intorder)
     basis_u = Basis(mesh, _make_u_element(u_degree), quadrature=basis_w.quadrature)
-    return Spaces(mesh=mesh, basis_u=basis_u, basis_w=basis_w, elem_w_name=name,
-                  u_degree=u_degree, intorder=intorder)
+    basis_c = Basis(mesh, ElementTriP2(), quadrature=basis_w.quadrature)
+    basis_s = None
+    if name == "hhj":
+        from skfem import ElementTriHHJ1
+        basis_s = Basis(mesh, ElementTriHHJ1(), quadrature=basis_w.quadrature)
+        # w is already P2 Lagrange (global variant, same DOF numbering and meaning)
+        E = sp.identity(basis_w.N, format="csr")
+    else:
+        E = enriching_operator(mesh, name, basis_w, basis_c)
+    return Spaces(mesh=mesh, basis_u=basis_u, basis_w=basis_w, basis_c=basis_c, E=E,
+                  elem_w_name=name, u_degree=u_degree, intorder=intorder, basis_s=basis_s)
+
+
+def enriching_operator(mesh: MeshTri, name: str, basis_w: Basis, basis_c: Basis) -> sp.csr_matrix:
+    """Sparse E mapping w (Morley/Argyris DOFs) to the conforming P2 Lagrange interpolant.
+
+    P2 vertex values = w's vertex values (exact, they are DOFs); P2 edge-midpoint values =
+    average over the adjacent elements of the element polynomials at the midpoint (w is
+    discontinuous there for Morley). E reproduces P2 functions of the conforming space
+    exactly for Argyris (continuous) and is the classical averaging/enriching operator of
+    the nonconforming analysis for Morley.
+    """
+    # element polynomials at the three edge midpoints of every element
+    Xm = np.array([[0.5, 0.5, 0.0], [0.0, 0.5, 0.5]])
+    bm = Basis(mesh, _make_w_element(name), quadrature=(Xm, np.ones(3) / 6.0))
+    xm = bm.mapping.F(Xm)                        # (2, nt, 3) physical midpoints
+    t2f = mesh.t2f                               # (3, nt)
+    fmid = 0.5 * (mesh.p[:, mesh.facets[0]] + mesh.p[:, mesh.facets[1]])  # (2, nf)
+    nt = mesh.t.shape[1]
+    # match each quadrature midpoint to one of the element's three facets
+    fac = np.empty((nt, 3), dtype=np.int64)
+    for q in range(3):
+        d = np.stack([np.sum((xm[:, :, q] - fmid[:, t2f[k]]) ** 2, axis=0) for k in range(3)])
+        fac[:, q] = t2f[np.argmin(d, axis=0), np.arange(nt)]
+    nadj = np.where(mesh.f2t[1] >= 0, 2.0, 1.0)
+    rows, cols, vals = [], [], []
+    edofs = bm.element_dofs                      # (ndofs_local, nt)
+    crow = basis_c.facet_dofs[0]                 # P2 DOF at each facet midpoint
+    for j in range(edofs.shape[0]):
+        phi = np.asarray(bm.basis[j][0])          # (nt, 3) values
+        for q in range(3):
+            rows.append(crow[fac[:, q]])
+            cols.append(edofs[j])
+            vals.append(phi[:, q] / nadj[fac[:, q]])
+    # vertices
+    rows.append(basis_c.nodal_dofs[0])
+    cols.append(basis_w.nodal_dofs[0])
+    vals.append(np.ones(mesh.p.shape[1]))
+    E = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(basis_c.N, basis_w.N)).tocsr()
+    E.eliminate_zeros()
+    return E

@@ -9,11 +9,11 @@ Distances to circles are analytic (no curve sampling).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
-from .shapes import Annulus, Geometry
+from .shapes import Geometry
 from .spec import MeshSpec
 
 #: slope making a "cap" term irrelevant outside its region
@@ -171,14 +171,9 @@ def min_size(geometry: Geometry, spec: MeshSpec) -> float:
     hs = [spec.h_far]
     if geometry.circles and spec.h_contact is not None:
         hs.append(spec.h_contact)
-    if spec.h_inner is not None and isinstance(geometry, Annulus | type(geometry)) \
-            and geometry.R_in > 0:
+    if spec.h_inner is not None and geometry.R_in > 0:
         hs.append(spec.h_inner)
     if spec.h_outer is not None:
         hs.append(spec.h_outer)
     hs += [r.h for r in spec.rings]
     return min(hs) / spec.refinement
-
-
-def _unused(_: Optional[int] = None) -> None:  # pragma: no cover - keeps linters calm
-    return None

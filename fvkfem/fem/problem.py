@@ -1,0 +1,588 @@
+"""The FvK problem protocol: energy / residual / exact tangent on the free DOFs.
+
+``FvKProblem`` is what Newton, continuation and stability code talk to
+(pacopy / BifurcationKit style). All its public methods take the *reduced* state vector
+``x`` (values of the free DOFs only, length ``n``); Dirichlet DOFs are filled in by
+``expand`` from the current parameters. The full vector is ``[u (Nu), w (Nw)]``.
+
+Scales. The problem is unit agnostic: any consistent set of (Y, nu, D, loads, lengths).
+fvkfem's convention (``Scales``): lengths in units of L (the drop's contact-line radius R,
+or R_out without a drop), forces per length in units of Y = E t. Then Y = 1,
+D = B/(Y L^2) (= gamma_tilde * epsilon for L = R), tensions T/Y, pressures p L / Y,
+line forces f / Y, energies Pi / (Y L^2), displacements u / L, w / L.
+
+Parameters (``params``, ``set_param``, ``d_residual_d_param``):
+  'D'           bending modulus (bendability continuation: D = gamma_tilde / eps^-1)
+  'load_factor' multiplies every load vector (not the Dirichlet pre-tension); Newton load
+                stepping ramps it
+  'T_pre'       clamped-edge pre-tension (Dirichlet data, linear in it)
+  each load's ``param`` (e.g. 'gamma', 'pressure', 'T_edge', 'T_in'); a name may drive
+                several loads (values must agree)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import asm
+
+from fvkfem.errors import InputError
+
+from . import forms
+from .boundary import BoundaryConditions, dirichlet_data, periodic_relations
+from .loads import EdgeTraction, LoadVector
+from .spaces import make_spaces
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Nondimensionalisation: length L [m], force per length Y [N/m] (Y = E t)."""
+
+    length: float
+    force_per_length: float
+
+    def length_nd(self, x):
+        return x / self.length
+
+    def tension_nd(self, T):
+        return T / self.force_per_length
+
+    def pressure_nd(self, p):
+        return p * self.length / self.force_per_length
+
+    def bending_nd(self, B):
+        return B / (self.force_per_length * self.length ** 2)
+
+    def length_si(self, x):
+        return x * self.length
+
+    def tension_si(self, T):
+        return T * self.force_per_length
+
+    def energy_si(self, e):
+        return e * self.force_per_length * self.length ** 2
+
+
+class FvKProblem:
+    """Föppl-von Kármán sheet: u in vector P2, w in Morley (default).
+
+    Membrane coupling (``membrane_w``): 'enriched' (default) evaluates grad w in the
+    membrane strain from the conforming P2 companion E w (``spaces.enriching_operator``);
+    'broken' uses the element-wise Morley gradient. Morley's broken gradient is *not*
+    consistent for the second-order (tension) part: D lap^2 w - T lap w = -q converges only
+    for h << sqrt(D/T) (Nilssen-Tai-Winther 2001), e.g. 120 % error in w(0) at
+    sqrt(D/T) = 1e-3 on any affordable mesh. The enriched coupling (as in the 'modified
+    Morley' method of Wang-Xu-Hu 2006) is robust in that tension-dominated limit, which is
+    the drop problem's regime. Bending always uses the element Hessians.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri (nondimensional coordinates)
+    Y, nu, D : stretching modulus, Poisson ratio, bending modulus
+    loads : list of load objects (``fvkfem.fem.loads``) with ``param``, ``value``, ``assemble``
+    bc : BoundaryConditions; a traction edge adds an ``EdgeTraction`` load ('T_edge', 'T_in')
+    element : 'morley' (default) or 'hhj'; u_degree : 2 (default) or 1
+    periodic : cyclic-sector side pairing (``fvkfem.geometry.Periodic``: left, right,
+        angle, facets_left, facets_right), or ``mesh.periodic`` if set. The reduced
+        vector then holds the master DOFs: y = T x + lift (``boundary.periodic_relations``);
+        residual = T^T grad, tangent = T^T K T (still symmetric). Morley only.
+    """
+
+    def __init__(self, mesh, *, Y: float = 1.0, nu: float = 0.3, D: float = 1e-3,
+                 loads=(), bc: BoundaryConditions | None = None, element: str = "morley",
+                 u_degree: int = 2, intorder: int | None = None,
+                 membrane_w: str = "enriched", periodic=None):
+        t0 = time.perf_counter()
+        if not (-1.0 < nu < 0.5):
+            raise InputError(f"Poisson ratio {nu} outside (-1, 0.5)", path="sheet.poisson_ratio",
+                             value=nu, allowed="-1 < nu < 0.5")
+        if Y <= 0 or D < 0:
+            raise InputError("Y must be > 0 and D >= 0", path="sheet", value=(Y, D))
+        self.Y = float(Y)
+        self.nu = float(nu)
+        self.bc = bc if bc is not None else BoundaryConditions()
+        self.spaces = make_spaces(mesh, element, u_degree, intorder)
+        self.mesh = mesh
+        self.basis_u = self.spaces.basis_u
+        self.basis_w = self.spaces.basis_w
+        self.Nu, self.Nw = self.spaces.Nu, self.spaces.Nw
+        self.Ns = self.spaces.Ns                     # HHJ moment DOFs (0 for Morley)
+        self.Ntot = self.Nu + self.Nw + self.Ns
+        self._w = slice(self.Nu, self.Nu + self.Nw)
+        self._s = slice(self.Nu + self.Nw, self.Ntot)
+        #: a saddle-point (mixed) discretisation: the tangent has Ns extra negative
+        #: eigenvalues (inertia offset) and the Lagrangian is not a merit function
+        self.saddle_point = self.Ns > 0
+        if self.saddle_point and D <= 0:
+            raise InputError("the HHJ element needs D > 0", path="sheet", value=D)
+        if membrane_w == "enriched":
+            self._Bm, self._E = self.spaces.basis_c, self.spaces.E
+        elif membrane_w == "broken":
+            self._Bm, self._E = self.basis_w, sp.identity(self.Nw, format="csr")
+        else:
+            raise InputError(f"membrane_w {membrane_w!r}", path="discretization.membrane_w",
+                             value=membrane_w, allowed="enriched | broken")
+        self.membrane_w = membrane_w
+        self._ET = self._E.T.tocsr()
+
+        loads = list(loads)
+        if self.bc.outer == "load":
+            loads.append(EdgeTraction(self.bc.tension, "outer", param="T_edge",
+                                      center=self.bc.center))
+        if self.bc.inner == "load":
+            loads.append(EdgeTraction(self.bc.inner_tension, "inner", param="T_in",
+                                      center=self.bc.center))
+        self.loads = loads
+        self._params: dict[str, float] = {"D": float(D), "load_factor": 1.0,
+                                          "T_pre": float(self.bc.pretension)}
+        self.load_vectors: list[LoadVector] = []
+        for ld in loads:
+            lv = ld.assemble(self.spaces)
+            if lv.param in ("D", "load_factor", "T_pre"):
+                raise InputError(f"load parameter name {lv.param!r} is reserved", path="loads")
+            if lv.param in self._params and self._params[lv.param] != float(ld.value):
+                raise InputError(f"parameter {lv.param!r} given two values", path="loads",
+                                 value=(self._params[lv.param], ld.value))
+            self._params[lv.param] = float(ld.value)
+            self.load_vectors.append(lv)
+
+        # state-independent blocks
+        self.K_uu = asm(forms.membrane_linear_form(self.Y, self.nu), self.basis_u).tocsr()
+        if self.Ns == 0:
+            self.K_b1 = asm(forms.bending_form(1.0, self.nu), self.basis_w).tocsr()  # D = 1
+        else:
+            self.K_b1 = None
+            self.A_s, self.B_ws = forms.hhj_blocks(self.spaces, self.nu)
+        self._f_res_u = forms.residual_u_form()
+        self._f_res_w = forms.residual_w_membrane_form()
+        self._f_k_uw = forms.tangent_uw_form(self.Y, self.nu)
+        self._f_k_ww = forms.tangent_ww_membrane_form(self.Y, self.nu)
+
+        # boundary conditions
+        if periodic is None:
+            periodic = getattr(mesh, "periodic", None)
+        self.periodic = periodic
+        self.dirichlet = dirichlet_data(self.spaces, self.bc, self.Y, self.nu, periodic)
+        N = self.Ntot
+        mask = np.ones(N, dtype=bool)
+        mask[self.dirichlet.dofs] = False
+        self._T = None          # y = T x + lift when there are cyclic relations
+        self._lift_rel = None
+        if periodic is not None:
+            sl, ms, co = periodic_relations(self.spaces, periodic)
+            fixed = ~mask
+            rel = ~fixed[sl]                       # slaves that are Dirichlet stay Dirichlet
+            sl, ms, co = sl[rel], ms[rel], co[rel]
+            # entries with a fixed master (e.g. the rotation pin) go into the lift
+            fm = fixed[ms]
+            self._lift_rel = (sl[fm], ms[fm], co[fm])
+            sl_all = sl
+            sl, ms, co = sl[~fm], ms[~fm], co[~fm]
+            if np.any(np.isin(ms, sl)):
+                raise RuntimeError("periodic relations chain (a master is a slave)")
+            mask[sl_all] = False
+        self.free_dofs = np.nonzero(mask)[0]
+        self.fixed_dofs = self.dirichlet.dofs
+        self._full2free = -np.ones(N, dtype=np.int64)
+        self._full2free[self.free_dofs] = np.arange(self.free_dofs.size)
+        self.n = int(self.free_dofs.size)
+        if periodic is not None:
+            rows = np.concatenate([self.free_dofs, sl])
+            cols = np.concatenate([np.arange(self.n), self._full2free[ms]])
+            vals = np.concatenate([np.ones(self.n), co])
+            self._T = sp.csr_matrix((vals, (rows, cols)), shape=(N, self.n))
+            self._TT = self._T.T.tocsr()
+            self.slave_dofs = np.unique(sl_all)
+        self.timings = {"setup": time.perf_counter() - t0, "assembly": 0.0, "n_assembly": 0}
+
+    # ------------------------------------------------------------------ metadata
+    @property
+    def params(self) -> dict[str, float]:
+        return dict(self._params)
+
+    def get_param(self, name: str) -> float:
+        if name not in self._params:
+            raise InputError(f"unknown parameter {name!r}", path="parameter", value=name,
+                             allowed=" | ".join(self._params))
+        return self._params[name]
+
+    def set_param(self, name: str, value: float) -> None:
+        self.get_param(name)
+        if name == "D" and value < 0:
+            raise InputError("D must be >= 0", path="parameter.D", value=value)
+        self._params[name] = float(value)
+
+    @property
+    def inertia_offset(self) -> int:
+        """Negative eigenvalues of the tangent that are *not* instabilities: the free HHJ
+        moment DOFs (saddle point); 0 for Morley. Unstable modes = n_neg - offset."""
+        return int(np.count_nonzero(self.free_dofs >= self.Nu + self.Nw))
+
+    @property
+    def D(self) -> float:
+        return self._params["D"]
+
+    @property
+    def dofs(self) -> dict[str, int]:
+        return {"u": int(self.Nu), "w": int(self.Nw), "s": int(self.Ns),
+                "total": int(self.Ntot), "free": int(self.n)}
+
+    def info(self) -> dict:
+        return {"element": self.spaces.elem_w_name, "u_degree": self.spaces.u_degree,
+                "dofs": self.dofs, "params": self.params,
+                "loads": [dict(param=lv.param, **lv.info) for lv in self.load_vectors],
+                "rigid_pins": self.dirichlet.pinned_rigid.tolist()}
+
+    # ------------------------------------------------------------------ vectors
+    def apply_bc(self, xfull: np.ndarray) -> np.ndarray:
+        """Copy of the full vector with the Dirichlet values of the current parameters."""
+        y = np.array(xfull, dtype=float, copy=True)
+        y[self.fixed_dofs] = self.dirichlet.values(self._params["T_pre"])
+        return y
+
+    def expand(self, x: np.ndarray) -> np.ndarray:
+        if self._T is not None:
+            y = self._T @ x
+        else:
+            y = np.zeros(self.Ntot)
+            y[self.free_dofs] = x
+        y[self.fixed_dofs] = self.dirichlet.values(self._params["T_pre"])
+        self._add_fixed_master_lift(y)
+        return y
+
+    def _add_fixed_master_lift(self, y: np.ndarray) -> None:
+        if self._lift_rel is not None and self._lift_rel[0].size:
+            sl, ms, co = self._lift_rel
+            np.add.at(y, sl, co * y[ms])
+
+    def _reduce(self, r_full: np.ndarray) -> np.ndarray:
+        """Full-vector gradient -> gradient w.r.t. the reduced x (T^T r, or r[free])."""
+        if self._T is not None:
+            return self._TT @ r_full
+        return r_full[self.free_dofs]
+
+    def restrict(self, xfull: np.ndarray) -> np.ndarray:
+        return np.asarray(xfull)[self.free_dofs].copy()
+
+    def split(self, x: np.ndarray):
+        """(u_full (Nu,), w_full (Nw,)) of the reduced state x."""
+        y = self.expand(x)
+        return y[: self.Nu], y[self._w]
+
+    def split_moments(self, x: np.ndarray) -> np.ndarray | None:
+        """HHJ only: the moment unknowns s (moments M = D s); None for Morley."""
+        if self.Ns == 0:
+            return None
+        return self.expand(x)[self._s]
+
+    def zero_state(self) -> np.ndarray:
+        return np.zeros(self.n)
+
+    def initial_state(self) -> np.ndarray:
+        """Flat state with the uniform isotropic strain of the edge tension (T_pre or T_edge).
+
+        Exact equilibrium for a clamped disc without loads; a good start otherwise.
+        """
+        T = self._params["T_pre"] if self.bc.outer == "clamped" else self._params.get("T_edge", 0.0)
+        a = (1.0 - self.nu) * T / self.Y
+        X = self.basis_u.doflocs
+        c = np.asarray(self.bc.center, dtype=float)
+        full = np.zeros(self.Ntot)
+        u = a * (X - c[:, None])
+        if self.bc.outer == "load" and self.periodic is None:
+            # remove the rigid motion so that the pinned DOFs are zero
+            pins = self.dirichlet.pinned_rigid
+            p0 = X[:, pins[0]]
+            comp = 1 if int(pins[2]) in set(self.basis_u.nodal_dofs[1].tolist()) else 0
+            u = a * (X - p0[:, None])
+            p1 = X[:, pins[2]]
+            rot = np.array([-(X[1] - p0[1]), X[0] - p0[0]])
+            rot1 = np.array([-(p1[1] - p0[1]), p1[0] - p0[0]])
+            u1 = a * (p1 - p0)
+            if abs(rot1[comp]) > 0:
+                u = u - (u1[comp] / rot1[comp]) * rot
+        # basis_u.doflocs[k, i] is the location of DOF i; DOF i carries component k(i)
+        comp_of = self.u_component()
+        full[: self.Nu] = u[comp_of, np.arange(self.Nu)]
+        return self.restrict(self.apply_bc(full))
+
+    def u_component(self) -> np.ndarray:
+        """Component (0: x, 1: y) carried by every u DOF (ElementVector interleaves them)."""
+        b = self.basis_u
+        comp = np.zeros(self.Nu, dtype=np.int64)
+        for arr in (b.nodal_dofs, b.facet_dofs, b.edge_dofs, b.interior_dofs):
+            if arr is not None and arr.size:
+                for row in range(arr.shape[0]):
+                    comp[arr[row]] = row % 2
+        return comp
+
+    def external_force(self) -> np.ndarray:
+        """Full external load vector at the current parameters (including load_factor)."""
+        F = np.zeros(self.Ntot)
+        lam = self._params["load_factor"]
+        for lv in self.load_vectors:
+            v = lam * self._params[lv.param]
+            F[: self.Nu] += v * lv.Fu
+            F[self._w] += v * lv.Fw
+        return F
+
+    def _unit_force(self, name: str) -> np.ndarray:
+        F = np.zeros(self.Ntot)
+        for lv in self.load_vectors:
+            if lv.param == name:
+                F[: self.Nu] += lv.Fu
+                F[self._w] += lv.Fw
+        return F
+
+    # ------------------------------------------------------------------ fields
+    def fields(self, x: np.ndarray, full: bool = False) -> forms.MembraneFields:
+        y = x if full else self.expand(x)
+        return forms.membrane_fields(self.basis_u, self._Bm, y[: self.Nu],
+                                     self._E @ y[self._w], self.Y, self.nu)
+
+    # ------------------------------------------------------------------ energy
+    def energy_parts(self, x: np.ndarray) -> dict[str, float]:
+        y = self.expand(x)
+        f = self.fields(y, full=True)
+        w = y[self._w]
+        em = float(np.sum(forms.membrane_energy_density(f) * self.basis_w.dx))
+        if self.Ns == 0:
+            eb = 0.5 * self.D * float(w @ (self.K_b1 @ w))
+        else:   # HHJ Lagrangian: D (w^T B s - 1/2 s^T A s); = bending energy at equilibrium
+            sv = y[self._s]
+            eb = self.D * float(w @ (self.B_ws @ sv) - 0.5 * sv @ (self.A_s @ sv))
+        work = float(self.external_force() @ y)
+        return {"membrane": em, "bending": eb, "work": work, "total": em + eb - work}
+
+    def energy(self, x: np.ndarray) -> float:
+        return self.energy_parts(x)["total"]
+
+    # ------------------------------------------------------------------ residual / tangent
+    def full_residual(self, y: np.ndarray, f: forms.MembraneFields | None = None) -> np.ndarray:
+        """Gradient of the energy w.r.t. every DOF of the full vector y (reactions included)."""
+        t0 = time.perf_counter()
+        if f is None:
+            f = self.fields(y, full=True)
+        kw = f.as_kwargs()
+        ru = asm(self._f_res_u, self.basis_u, **kw)
+        rw = self._ET @ asm(self._f_res_w, self._Bm, **kw) + self._bending_gradient(y)[0]
+        parts = [ru, rw]
+        if self.Ns:
+            parts.append(self._bending_gradient(y)[1])
+        self.timings["assembly"] += time.perf_counter() - t0
+        return np.concatenate(parts) - self.external_force()
+
+    def _bending_gradient(self, y: np.ndarray, D: float | None = None):
+        """(d/dw, d/ds) of the bending energy / Lagrangian (d/ds is None for Morley)."""
+        D = self.D if D is None else D
+        w = y[self._w]
+        if self.Ns == 0:
+            return D * (self.K_b1 @ w), None
+        sv = y[self._s]
+        return D * (self.B_ws @ sv), D * (self.B_ws.T @ w - self.A_s @ sv)
+
+    def full_tangent(self, y: np.ndarray, f: forms.MembraneFields | None = None) -> sp.csr_matrix:
+        t0 = time.perf_counter()
+        if f is None:
+            f = self.fields(y, full=True)
+        kw = f.as_kwargs()
+        K_uw = (asm(self._f_k_uw, self._Bm, self.basis_u, **kw) @ self._E).tocsr()
+        K_ww = self._ET @ asm(self._f_k_ww, self._Bm, **kw) @ self._E
+        if self.Ns == 0:
+            K = sp.bmat([[self.K_uu, K_uw], [K_uw.T, K_ww + self.D * self.K_b1]], format="csr")
+        else:
+            DB = self.D * self.B_ws
+            K = sp.bmat([[self.K_uu, K_uw, None], [K_uw.T, K_ww, DB],
+                         [None, DB.T, -self.D * self.A_s]], format="csr")
+        self.timings["assembly"] += time.perf_counter() - t0
+        self.timings["n_assembly"] += 1
+        return K
+
+    def _restrict_matrix(self, K: sp.spmatrix) -> sp.csr_matrix:
+        """K[free][:, free]. The sparsity pattern of the full tangent is the same for every
+        state, so after the first call the restriction is a gather of K.data (checked)."""
+        K = K.tocsr()
+        if self._T is not None:
+            return (self._TT @ K @ self._T).tocsr()
+        c = getattr(self, "_restrict_cache", None)
+        if c is not None and c[0].shape == K.indptr.shape and c[1].shape == K.indices.shape \
+                and np.array_equal(c[0], K.indptr) and np.array_equal(c[1], K.indices):
+            _, _, gather, indptr, indices = c
+            return sp.csr_matrix((K.data[gather], indices, indptr), shape=(self.n, self.n))
+        Kc = K.tocoo()
+        r = self._full2free[Kc.row]
+        cc = self._full2free[Kc.col]
+        keep = np.nonzero((r >= 0) & (cc >= 0))[0]
+        # order kept entries by (row, col) in reduced numbering -> canonical CSR directly
+        order = np.lexsort((cc[keep], r[keep]))
+        sel = keep[order]
+        rr, ccs = r[sel], cc[sel]
+        if np.any((np.diff(rr) == 0) & (np.diff(ccs) == 0)):
+            # duplicates (non-canonical input): fall back to the summing constructor
+            return sp.csr_matrix((Kc.data[sel], (rr, ccs)), shape=(self.n, self.n))
+        indptr = np.zeros(self.n + 1, dtype=np.int64)
+        np.add.at(indptr, rr + 1, 1)
+        indptr = np.cumsum(indptr)
+        # Kc comes from K.tocoo(): its entries are in K.data order, so sel indexes K.data
+        self._restrict_cache = (K.indptr.copy(), K.indices.copy(), sel, indptr, ccs.copy())
+        return sp.csr_matrix((K.data[sel], ccs, indptr), shape=(self.n, self.n))
+
+    def residual(self, x: np.ndarray) -> np.ndarray:
+        return self._reduce(self.full_residual(self.expand(x)))
+
+    def tangent(self, x: np.ndarray) -> sp.csr_matrix:
+        return self._restrict_matrix(self.full_tangent(self.expand(x)))
+
+    def residual_and_tangent(self, x: np.ndarray):
+        y = self.expand(x)
+        f = self.fields(y, full=True)
+        return (self._reduce(self.full_residual(y, f)),
+                self._restrict_matrix(self.full_tangent(y, f)))
+
+    def reactions(self, x: np.ndarray) -> np.ndarray:
+        """Reaction forces at the fixed DOFs (= residual there). Zero at the rigid pins
+        for a self-equilibrated load."""
+        return self.full_residual(self.expand(x))[self.fixed_dofs]
+
+    def pin_reactions(self, x: np.ndarray) -> np.ndarray:
+        pins = self.dirichlet.pinned_rigid
+        if pins.size == 0:
+            return np.zeros(0)
+        R = self.full_residual(self.expand(x))
+        out = R[pins].copy()
+        if self._lift_rel is not None:      # periodic images of the pinned DOF
+            sl, ms, co = self._lift_rel
+            for k, p in enumerate(pins):
+                sel = ms == p
+                out[k] += float(np.sum(co[sel] * R[sl[sel]]))
+        return out
+
+    # ------------------------------------------------------------------ parameters
+    def d_residual_d_param(self, x: np.ndarray, name: str) -> np.ndarray:
+        """Exact partial derivative of residual(x) w.r.t. parameter ``name`` at fixed x."""
+        self.get_param(name)
+        if name == "D":
+            y = self.expand(x)
+            r = np.zeros(self.Ntot)
+            gw, gs = self._bending_gradient(y, D=1.0)
+            r[self._w] = gw
+            if gs is not None:
+                r[self._s] = gs
+            return self._reduce(r)
+        if name == "load_factor":
+            F = np.zeros(self.Ntot)
+            for lv in self.load_vectors:
+                v = self._params[lv.param]
+                F[: self.Nu] += v * lv.Fu
+                F[self._w] += v * lv.Fw
+            return -self._reduce(F)
+        if name == "T_pre":
+            y = self.expand(x)
+            K = self.full_tangent(y).tocsr()
+            dy = np.zeros(self.Ntot)
+            dy[self.fixed_dofs] = self.dirichlet.per_T_pre
+            self._add_fixed_master_lift(dy)
+            return self._reduce(K @ dy)
+        return -self._params["load_factor"] * self._reduce(self._unit_force(name))
+
+    # ------------------------------------------------------------------ probes
+    def w_at_vertex(self, x: np.ndarray, point=(0.0, 0.0)) -> float:
+        """w at the mesh vertex nearest to ``point`` (Morley/Argyris vertex DOF)."""
+        k = int(np.argmin(np.linalg.norm(self.mesh.p - np.asarray(point).reshape(2, 1), axis=0)))
+        _, w = self.split(x)
+        return float(w[self.spaces.w_vertex_dofs()[k]])
+
+    def w_conforming(self, x: np.ndarray) -> np.ndarray:
+        """The P2 Lagrange companion E w of the deflection (DOFs of ``spaces.basis_c``):
+        continuous, same vertex values; the field the membrane strain and loads use."""
+        return self.spaces.E @ self.split(x)[1]
+
+    def w_at_points(self, x: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Deflection (conforming companion E w) at points (2, n), e.g. on circles for the
+        azimuthal Fourier analysis of wrinkles. Points must lie inside the mesh."""
+        P = self.spaces.basis_c.probes(np.asarray(points, dtype=float))
+        return P @ self.w_conforming(x)
+
+    def quadrature_fields(self, x: np.ndarray) -> dict:
+        """State fields at the quadrature points (for stress profiles / angle averages):
+        ``x`` coordinates (2, ne, nq), ``dx`` weights (ne, nq), ``N`` membrane stress
+        (2, 2, ne, nq), ``eps`` strain, ``grad_w`` (2, ne, nq), ``w`` (ne, nq)."""
+        f = self.fields(x)
+        X = self.basis_u.mapping.F(self.basis_u.X)
+        wq = np.asarray(self.spaces.basis_c.interpolate(self.w_conforming(x)))
+        return {"x": X, "dx": self.basis_u.dx, "N": f.N, "eps": f.eps, "grad_w": f.g, "w": wq}
+
+    # ------------------------------------------------------------------ extras
+    def mass_matrix(self, u_weight: float = 1.0) -> sp.csr_matrix:
+        """L2 mass matrix on the free DOFs: blockdiag(u_weight * M_u, M_w).
+
+        M_w is the Morley (element) L2 mass; use it as the metric of eigsh for
+        stability (u_weight = 0 makes M singular: then use shift-invert only).
+        """
+        Mu = asm(forms.mass_form_vector(), self.basis_u)
+        Mw = asm(forms.mass_form(), self.basis_w)
+        blocks = [[u_weight * Mu, None], [None, Mw]]
+        if self.Ns:
+            blocks = [[u_weight * Mu, None, None], [None, Mw, None],
+                      [None, None, sp.csr_matrix((self.Ns, self.Ns))]]
+        M = sp.bmat(blocks, format="csr")
+        return self._restrict_matrix(M)
+
+    def force_scale(self, x: np.ndarray | None = None) -> float:
+        """A characteristic force: max(|external load|, |reactions| at x (or the flat
+        state)). Residual norms divided by it are relative (scale-free) measures."""
+        x = self.initial_state() if x is None else x
+        return max(float(np.linalg.norm(self.external_force())),
+                   float(np.linalg.norm(self.reactions(x))), 1e-300)
+
+    def continuation_view(self, name: str, linear_solver=None) -> "ParameterView":
+        """Adapter to fvkfem.numerics.continuation's protocol with lam = param ``name``."""
+        return ParameterView(self, name, linear_solver)
+
+
+class ParameterView:
+    """``residual(x, lam)``, ``solve_jacobian(x, lam, rhs)``, ``d_lambda_residual(x, lam)``
+    for the continuation module; lam is the value of one problem parameter. The
+    factorisation of the tangent is cached for the last (x, lam). ``norm(r)`` is the
+    2-norm relative to the problem's force scale (at creation), so that the continuation's
+    tolerances are relative, not in the (small) nondimensional force units."""
+
+    def __init__(self, problem: FvKProblem, name: str, linear_solver=None):
+        from fvkfem.numerics.linear import LinearSolver
+        problem.get_param(name)
+        self.problem = problem
+        self.name = name
+        self.solver = linear_solver if linear_solver is not None else LinearSolver("auto")
+        self._key = None
+        self._fac = None
+        self.scale = problem.force_scale()
+
+    def norm(self, r: np.ndarray) -> float:
+        return float(np.linalg.norm(r)) / self.scale
+
+    def _set(self, lam: float):
+        if self.problem.get_param(self.name) != lam:
+            self.problem.set_param(self.name, float(lam))
+
+    def residual(self, x: np.ndarray, lam: float) -> np.ndarray:
+        self._set(lam)
+        return self.problem.residual(x)
+
+    def solve_jacobian(self, x: np.ndarray, lam: float, rhs: np.ndarray) -> np.ndarray:
+        self._set(lam)
+        key = (float(lam), hash(np.asarray(x).tobytes()))
+        if key != self._key:
+            self._fac = self.solver.factorize(self.problem.tangent(x))
+            self._key = key
+        return self._fac.solve(rhs)
+
+    def d_lambda_residual(self, x: np.ndarray, lam: float) -> np.ndarray:
+        self._set(lam)
+        return self.problem.d_residual_d_param(x, self.name)
+
+    def energy(self, x: np.ndarray, lam: float) -> float:
+        self._set(lam)
+        return self.problem.energy(x)

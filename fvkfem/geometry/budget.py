@@ -1,0 +1,134 @@
+"""Before meshing: how big will the mesh be, and does it resolve the wrinkles?
+
+* :func:`estimate_vertices` integrates the vertex density ``c / h(x)^2`` of the size
+  field over the domain (``c`` calibrated on gmsh's Frontal-Delaunay meshes; an
+  equilateral mesh has c = 2/sqrt(3)).
+* :func:`wrinkle_resolution` is the smallest number of elements per wrinkle wavelength
+  2 pi r / N on the circles L_I <= r <= L_O.
+* :func:`check_mesh` raises :class:`fvkfem.errors.ResolutionError` with a diagnostic
+  when the mesh would be too large or too coarse for the predicted wrinkles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from fvkfem.errors import ResolutionError
+
+from .shapes import Geometry, Sector
+from .sizing import size_at
+from .spec import MeshSpec
+
+#: vertices per unit area times h^2, measured on gmsh Frontal-Delaunay meshes of 1e3-5e4
+#: vertices (1.21-1.30; an equilateral mesh would give 2/sqrt(3) = 1.155)
+VERTEX_DENSITY = 1.23
+
+
+#: DOFs per vertex and per edge of the scalar elements fvkfem uses
+_ELEMENT_DOFS = {"p1": (1, 0), "p2": (1, 1), "morley": (1, 1), "argyris": (6, 1),
+                 "hhj": (0, 2)}
+
+
+@dataclass(frozen=True)
+class MeshEstimate:
+    """Predicted counts: vertices, triangles (~2 V), edges (~3 V)."""
+
+    vertices: int
+    triangles: int
+    edges: int
+    h_min: float
+
+    def dofs(self, w: str = "morley", u: str = "p2") -> int:
+        """Estimated DOFs of w (scalar) plus u (2 components) for the named elements.
+
+        Per vertex / per edge: p1 1/0, p2 1/1, morley 1/1, argyris 6/1 (HHJ moments:
+        0/2 plus interior ones, not counted). E.g. Morley w + P2 u ~ 12 V.
+        """
+        def n(name: str) -> int:
+            a, b = _ELEMENT_DOFS[name.lower()]
+            return a * self.vertices + b * self.edges
+        return n(w) + 2 * n(u)
+
+
+def _angular_range(geometry: Geometry) -> float:
+    return geometry.angle if isinstance(geometry, Sector) else 2.0 * math.pi
+
+
+def _axisymmetric(geometry: Geometry, spec: MeshSpec) -> bool:
+    centres = [c.center for c in geometry.circles] + [r.center for r in spec.rings]
+    return all(c == (0.0, 0.0) for c in centres)
+
+
+def estimate(geometry: Geometry, spec: MeshSpec, n_theta: int = 512) -> MeshEstimate:
+    """Counts predicted from the size field (polar quadrature; +-10 % typically)."""
+    span = _angular_range(geometry)
+    if _axisymmetric(geometry, spec):
+        n_theta = 1
+    theta = (np.arange(n_theta) + 0.5) * span / n_theta
+    ct, st = np.cos(theta), np.sin(theta)
+    r = geometry.R_in
+    total = 0.0
+    h_min = math.inf
+    while r < geometry.R_out:
+        h = size_at(geometry, spec, r * ct, r * st)
+        dr = min(0.5 * float(h.min()), geometry.R_out - r)
+        h_min = min(h_min, float(h.min()))
+        rm = r + 0.5 * dr
+        hm = size_at(geometry, spec, rm * ct, rm * st)
+        total += float(np.mean(1.0 / hm ** 2)) * span * rm * dr
+        r += dr
+    v = int(round(VERTEX_DENSITY * total))
+    return MeshEstimate(vertices=v, triangles=2 * v, edges=3 * v, h_min=h_min)
+
+
+def estimate_vertices(spec: MeshSpec, geometry: Geometry) -> int:
+    """Predicted number of mesh vertices (before meshing)."""
+    return estimate(geometry, spec).vertices
+
+
+def wrinkle_resolution(spec: MeshSpec, geometry: Geometry, N: float, L_I: float,
+                       L_O: float, center: tuple[float, float] = (0.0, 0.0),
+                       n_r: int = 64, n_theta: int = 256) -> tuple[float, float]:
+    """(min elements per wavelength 2 pi r / N over L_I <= r <= L_O, radius where)."""
+    span = _angular_range(geometry)
+    worst, where = math.inf, L_I
+    for r in np.linspace(L_I, min(L_O, geometry.R_out), n_r):
+        th = (np.arange(n_theta) + 0.5) * span / n_theta
+        h = size_at(geometry, spec, center[0] + r * np.cos(th), center[1] + r * np.sin(th))
+        per = 2.0 * math.pi * r / N / float(h.max())
+        if per < worst:
+            worst, where = per, float(r)
+    return worst, where
+
+
+def check_mesh(spec: MeshSpec, geometry: Geometry, *, max_vertices: Optional[int] = None,
+               N: Optional[float] = None, L_I: Optional[float] = None,
+               L_O: Optional[float] = None, center: tuple[float, float] = (0.0, 0.0),
+               min_per_wavelength: float = 10.0) -> MeshEstimate:
+    """Refuse, before meshing, a mesh that is too large or too coarse for the wrinkles.
+
+    Raises :class:`ResolutionError` (CLI exit 3) naming the numbers and the remedy.
+    Returns the estimate otherwise.
+    """
+    est = estimate(geometry, spec)
+    if max_vertices is not None and est.vertices > max_vertices:
+        raise ResolutionError(
+            f"mesh too large: about {est.vertices} vertices (~{est.edges} edges) predicted "
+            f"at refinement {spec.refinement:g}, above the limit {max_vertices}; lower "
+            f"discretization.refinement (vertices scale as refinement^2) or raise the "
+            f"limit", estimate=est.vertices, limit=max_vertices)
+    if N is not None and L_I is not None and L_O is not None and L_O > L_I:
+        per, r = wrinkle_resolution(spec, geometry, N, L_I, L_O, center)
+        if per < min_per_wavelength * (1.0 - 1e-9):
+            need = spec.refinement * min_per_wavelength / per
+            raise ResolutionError(
+                f"mesh too coarse for the predicted wrinkles: {per:.3g} elements per "
+                f"wavelength (2 pi r / N, N = {N:g}) at r = {r:.4g} R, fewer than "
+                f"{min_per_wavelength:g}; the wrinkle number would be set by the mesh, "
+                f"not the physics. Use discretization.refinement >= {need:.3g}",
+                per_wavelength=per, radius=r, N=N)
+    return est

@@ -1,0 +1,101 @@
+"""On-disk cache of generated meshes (``.npz`` of plain arrays).
+
+Location: ``$FVKFEM_MESH_CACHE`` if set, else ``<repo>/meshes`` (the directory next to
+the ``fvkfem`` package) when writable, else ``~/.cache/fvkfem/meshes``.
+
+Key: SHA-256 of the canonical JSON of ``{geometry, spec, gmsh version, builder version,
+format}``; file ``<kind>-<first 20 hex digits>.npz``. Writes are atomic (temporary file
+in the same directory, then ``os.replace``), so concurrent builders never see a partial
+file. Stored arrays: ``points``, ``triangles``, ``sub__<name>``, ``line__<name>``,
+``periodic``, and ``meta`` (the JSON that was hashed).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from .builders import BUILDER_VERSION, RawMesh
+from .gmsh_import import gmsh_version
+from .shapes import Geometry
+from .spec import MeshSpec
+
+ENV_VAR = "FVKFEM_MESH_CACHE"
+CACHE_FORMAT = "1"
+
+
+def default_cache_dir() -> Path:
+    """The cache directory (see module docstring); created if needed."""
+    env = os.environ.get(ENV_VAR)
+    if env:
+        path = Path(env).expanduser()
+    else:
+        repo = Path(__file__).resolve().parents[2] / "meshes"
+        path = repo if (repo.is_dir() and os.access(repo, os.W_OK)) else \
+            Path.home() / ".cache" / "fvkfem" / "meshes"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def key_payload(geometry: Geometry, spec: MeshSpec) -> dict[str, Any]:
+    """Everything that determines the mesh (and nothing else)."""
+    return {"geometry": geometry.to_dict(), "spec": spec.to_dict(),
+            "gmsh": gmsh_version(), "builder": BUILDER_VERSION, "format": CACHE_FORMAT}
+
+
+def cache_key(geometry: Geometry, spec: MeshSpec) -> str:
+    """Hex SHA-256 of the canonical JSON of :func:`key_payload`."""
+    text = json.dumps(key_payload(geometry, spec), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def cache_path(geometry: Geometry, spec: MeshSpec, directory: Optional[Path] = None) -> Path:
+    d = Path(directory) if directory is not None else default_cache_dir()
+    return d / f"{geometry.kind}-{cache_key(geometry, spec)[:20]}.npz"
+
+
+def save_raw(path: Path, raw: RawMesh, meta: dict[str, Any]) -> None:
+    """Atomically write ``raw`` to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays: dict[str, np.ndarray] = {"points": raw.points, "triangles": raw.triangles,
+                                     "meta": np.array(json.dumps(meta, sort_keys=True))}
+    for k, v in raw.subdomains.items():
+        arrays[f"sub__{k}"] = v
+    for k, v in raw.lines.items():
+        arrays[f"line__{k}"] = v
+    if raw.periodic is not None:
+        arrays["periodic"] = raw.periodic
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def load_raw(path: Path) -> Optional[RawMesh]:
+    """Read a cached mesh; ``None`` if missing or unreadable (then it is rebuilt)."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            files = data.files
+            return RawMesh(
+                points=np.ascontiguousarray(data["points"]),
+                triangles=np.ascontiguousarray(data["triangles"]),
+                subdomains={f[5:]: data[f] for f in files if f.startswith("sub__")},
+                lines={f[6:]: data[f] for f in files if f.startswith("line__")},
+                periodic=data["periodic"] if "periodic" in files else None)
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
