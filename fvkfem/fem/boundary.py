@@ -13,6 +13,11 @@ Outer edge r = R_out (always w = 0 there):
     HHJ: w = 0 fixes all P2 DOFs of the edge; the clamped slope is natural, ``slope="free"``
     fixes the normal-normal moment DOFs of the edge (M_nn = 0); a free inner edge fixes
     M_nn = 0 there too (for Morley a free edge is natural).
+    Argyris: w = 0 and, for ``slope="clamped"``, grad w = 0 at the boundary vertices plus
+    the tangential conditions of the *exact circle* there (w_t = 0, w_tt = w_n / R; clamped:
+    Hessian = w_nn n n^T) as linear DOF relations, and u_n = 0 at the edge midpoints when
+    clamped; see ``fvkfem.fem.argyris`` (the polygon's own edge tangents would give
+    Babuska's paradox). The relations go to ``DirichletData.relations``.
 Inner edge of an annulus: ``inner="load"`` applies T_in n (n outward of the domain, i.e.
 toward the centre: sigma_rr = T_in), ``inner="free"``/None leaves it traction-free; w is
 free on the inner edge.
@@ -138,6 +143,10 @@ class BoundaryConditions:
     inner: str | None = None
     inner_tension: float = 0.0
     center: tuple[float, float] = (0.0, 0.0)
+    #: Argyris only: tangents of the boundary constraints, 'auto' (exact circle when the
+    #: boundary vertices lie on one circle about ``center``, else polygon edges), 'circle'
+    #: or 'polygon' (edge tangents: on a circle this is Babuska's paradox; for tests)
+    argyris_frames: str = "auto"
 
     def validate(self):
         if self.outer not in ("clamped", "load"):
@@ -163,6 +172,10 @@ class DirichletData:
     base: np.ndarray
     per_T_pre: np.ndarray
     pinned_rigid: np.ndarray      # subset of dofs fixed only to remove rigid modes
+    #: homogeneous linear relations y[slave] = sum coeff * y[master] of the full vector
+    #: (Argyris boundary constraints), or None
+    relations: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    info: dict | None = None
 
     def values(self, T_pre: float) -> np.ndarray:
         return self.base + T_pre * self.per_T_pre
@@ -282,6 +295,12 @@ def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float,
             dofs.append(dk)
             base.append(np.zeros(dk.size))
             per.append(np.zeros(dk.size))
+    elif spaces.elem_w_name == "argyris":
+        from .argyris import argyris_constraints
+        fixed_w, sl, ms, co, ainfo = argyris_constraints(spaces, outer, bc.slope, bc.center,
+                                                         frames=bc.argyris_frames)
+        wd = [fixed_w]
+        relations = (sl + Nu, ms + Nu, co)
     else:
         raise NotImplementedError(f"boundary conditions for element {spaces.elem_w_name!r}")
     for dk in wd:
@@ -296,4 +315,7 @@ def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float,
     dofs, base, per = dofs[order], base[order], per[order]
     if np.any(np.diff(dofs) == 0):
         raise RuntimeError("duplicate Dirichlet DOFs")
+    if spaces.elem_w_name == "argyris":
+        return DirichletData(dofs=dofs, base=base, per_T_pre=per, pinned_rigid=pinned,
+                             relations=relations, info=ainfo)
     return DirichletData(dofs=dofs, base=base, per_T_pre=per, pinned_rigid=pinned)

@@ -250,3 +250,75 @@ def hhj_blocks(spaces, nu: float):
     fwb = FacetBasis(mesh, spaces.new_w_element(), facets=bnd, intorder=q)
     B = B - asm(bfacet, fsb, fwb, n0=fsb.normals)
     return A, B.tocsr()
+
+
+# --------------------------------------------------------------------------------------
+# vectorised (element-batched) assembly of the state-dependent blocks
+
+
+class BatchedAssembler:
+    """Residual and tangent membrane blocks by batched matrix products over elements.
+
+    Same integrals as ``residual_u_form``, ``residual_w_membrane_form``, ``tangent_uw_form``
+    and ``tangent_ww_membrane_form`` (equal to rounding), but instead of one numpy pass per
+    local DOF pair (skfem's ``asm`` loops over 21 x 21 pairs for a quintic w) the local
+    matrices of all elements are formed by a few ``matmul`` calls on the basis gradients,
+    which are stored once. Used for the Argyris element (many local DOFs, many quadrature
+    points), where it is ~5-10x faster than the form loop; Morley/HHJ keep the forms.
+    ``basis_m``: the basis whose gradient enters the membrane strain (Argyris: w's own).
+    """
+
+    def __init__(self, basis_u, basis_m, Y: float, nu: float):
+        self.basis_u, self.basis_m = basis_u, basis_m
+        self.lam = Y * nu / (1.0 - nu ** 2)
+        self.mu2 = Y / (1.0 + nu)
+        self.c = Y / (2.0 * (1.0 - nu))
+        self.dx = np.asarray(basis_m.dx)                                  # (ne, nq)
+        self.Gw = np.stack([np.asarray(b[0].grad) for b in basis_m.basis])  # (nw, 2, ne, nq)
+        Gu = np.stack([np.asarray(b[0].grad) for b in basis_u.basis])     # (nu, 2, 2, ne, nq)
+        self.Bu = 0.5 * (Gu + np.swapaxes(Gu, 1, 2))                      # sym grad v
+        del Gu
+        self.trBu = self.Bu[:, 0, 0] + self.Bu[:, 1, 1]                   # (nu, ne, nq)
+        self.dofs_w = basis_m.element_dofs                                # (nw, ne)
+        self.dofs_u = basis_u.element_dofs                                # (nu, ne)
+        self.Nw, self.Nu = basis_m.N, basis_u.N
+        nw, nu_ = self.dofs_w.shape[0], self.dofs_u.shape[0]
+        ne = self.dx.shape[0]
+        # COO index arrays of the (e, i, j) local matrices
+        self._ww = (np.broadcast_to(self.dofs_w.T[:, :, None], (ne, nw, nw)).ravel(),
+                    np.broadcast_to(self.dofs_w.T[:, None, :], (ne, nw, nw)).ravel())
+        self._uw = (np.broadcast_to(self.dofs_u.T[:, :, None], (ne, nu_, nw)).ravel(),
+                    np.broadcast_to(self.dofs_w.T[:, None, :], (ne, nu_, nw)).ravel())
+
+    @staticmethod
+    def _pair(A, B):
+        """sum over all but the leading (local index) and element axes:
+        A (i, ..., e, q), B (j, ..., e, q) -> (e, i, j)."""
+        ni, nj, ne = A.shape[0], B.shape[0], A.shape[-2]
+        a = np.moveaxis(A, -2, 0).reshape(ne, ni, -1)
+        b = np.moveaxis(B, -2, 0).reshape(ne, nj, -1)
+        return np.matmul(a, np.swapaxes(b, 1, 2))
+
+    def residual(self, f: MembraneFields):
+        """(R_u, membrane part of R_w) as full vectors (Nu,), (Nw,)."""
+        dx = self.dx
+        # N symmetric: N : grad v = N : sym grad v
+        ru_loc = np.einsum("xyeq,ixyeq->ie", f.N * dx, self.Bu, optimize=True)
+        rw_loc = np.einsum("xeq,ixeq->ie", f.Ng * dx, self.Gw, optimize=True)
+        ru = np.bincount(self.dofs_u.ravel(), ru_loc.ravel(), minlength=self.Nu)
+        rw = np.bincount(self.dofs_w.ravel(), rw_loc.ravel(), minlength=self.Nw)
+        return ru, rw
+
+    def tangent(self, f: MembraneFields):
+        """(K_uw (Nu x Nw), membrane K_ww (Nw x Nw)) as CSR matrices."""
+        import scipy.sparse as _sp
+        dx = self.dx
+        G = self.Gw
+        SG = np.einsum("xyeq,jyeq->jxeq", f.S, G, optimize=True)
+        gG = np.einsum("xeq,jxeq->jeq", f.g, G, optimize=True)
+        Kww = self._pair(G * dx, SG) + self.c * self._pair(gG * dx, gG)
+        Bg = np.einsum("ixyeq,yeq->ixeq", self.Bu, f.g, optimize=True)
+        Kuw = self.mu2 * self._pair(Bg * dx, G) + self.lam * self._pair(self.trBu * dx, gG)
+        K_ww = _sp.coo_matrix((Kww.ravel(), self._ww), shape=(self.Nw, self.Nw)).tocsr()
+        K_uw = _sp.coo_matrix((Kuw.ravel(), self._uw), shape=(self.Nu, self.Nw)).tocsr()
+        return K_uw, K_ww

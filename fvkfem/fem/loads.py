@@ -15,6 +15,8 @@ it pulls outward (T e_r), on the inner edge of an annulus it pulls toward the ce
 Nonconforming w (Morley): w is discontinuous across interior edges except at vertices.
 All loads on w act on its conforming P2 companion Ew (``spaces.E``), so line loads on
 interior edges are unambiguous; F_w = E^T F_c.
+Argyris (C1): loads act on w itself (pressure int q w; the contact-line force evaluates
+w on the facets, unambiguous since w is continuous).
 """
 
 from __future__ import annotations
@@ -49,12 +51,15 @@ def _unit_pressure_vector(spaces: Spaces, elements=None, intorder=None):
     """
     mesh = spaces.mesh
     kw = {} if elements is None else {"elements": np.asarray(elements)}
-    basis = Basis(mesh, ElementTriP2(), intorder=intorder or spaces.intorder, **kw)
 
     @LinearForm
     def f(v, w):
         return -1.0 * v
 
+    if spaces.elem_w_name == "argyris":     # conforming w: the load acts on w itself
+        basis = Basis(mesh, spaces.new_w_element(), intorder=intorder or spaces.intorder, **kw)
+        return f.assemble(basis), float(np.sum(basis.dx))
+    basis = Basis(mesh, ElementTriP2(), intorder=intorder or spaces.intorder, **kw)
     return spaces.E.T @ f.assemble(basis), float(np.sum(basis.dx))
 
 
@@ -127,8 +132,15 @@ class DropLoad:
         fb_u = InteriorFacetBasis(mesh, spaces.new_u_element(), facets=facets, intorder=qorder,
                                   side=0)
         Fu = f_inplane.assemble(fb_u)
-        fb_c = InteriorFacetBasis(mesh, ElementTriP2(), facets=facets, intorder=qorder, side=0)
-        Fw_line = spaces.E.T @ f_vert.assemble(fb_c)
+        if spaces.elem_w_name == "argyris":
+            # w is continuous across the contact-line facets: side 0 is unambiguous
+            fb_w = InteriorFacetBasis(mesh, spaces.new_w_element(), facets=facets,
+                                      intorder=qorder, side=0)
+            Fw_line = f_vert.assemble(fb_w)
+        else:
+            fb_c = InteriorFacetBasis(mesh, ElementTriP2(), facets=facets, intorder=qorder,
+                                      side=0)
+            Fw_line = spaces.E.T @ f_vert.assemble(fb_c)
         perimeter = float(np.sum(fb_u.dx))
         p_unit = 2.0 * st / R
         line_z = st * perimeter

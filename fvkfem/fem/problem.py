@@ -77,6 +77,8 @@ class FvKProblem:
     sqrt(D/T) = 1e-3 on any affordable mesh. The enriched coupling (as in the 'modified
     Morley' method of Wang-Xu-Hu 2006) is robust in that tension-dominated limit, which is
     the drop problem's regime. Bending always uses the element Hessians.
+    Argyris (C1) always uses w's own gradient ('own'; 'enriched'/'broken' are accepted and
+    mean the same), and its loads act on w itself.
 
     Parameters
     ----------
@@ -84,11 +86,13 @@ class FvKProblem:
     Y, nu, D : stretching modulus, Poisson ratio, bending modulus
     loads : list of load objects (``fvkfem.fem.loads``) with ``param``, ``value``, ``assemble``
     bc : BoundaryConditions; a traction edge adds an ``EdgeTraction`` load ('T_edge', 'T_in')
-    element : 'morley' (default) or 'hhj'; u_degree : 2 (default) or 1
+    element : 'morley' (default), 'hhj' or 'argyris'; u_degree : 2 (default) or 1
     periodic : cyclic-sector side pairing (``fvkfem.geometry.Periodic``: left, right,
         angle, facets_left, facets_right), or ``mesh.periodic`` if set. The reduced
         vector then holds the master DOFs: y = T x + lift (``boundary.periodic_relations``);
         residual = T^T grad, tangent = T^T K T (still symmetric). Morley only.
+        The same mechanism carries the Argyris boundary relations
+        (``DirichletData.relations``: exact-circle tangential constraints).
     """
 
     def __init__(self, mesh, *, Y: float = 1.0, nu: float = 0.3, D: float = 1e-3,
@@ -118,7 +122,15 @@ class FvKProblem:
         self.saddle_point = self.Ns > 0
         if self.saddle_point and D <= 0:
             raise InputError("the HHJ element needs D > 0", path="sheet", value=D)
-        if membrane_w == "enriched":
+        if self.spaces.elem_w_name == "argyris":
+            # C1-conforming w: the membrane strain uses w's own gradient (no companion;
+            # E w would truncate the quintic to its P2 interpolant)
+            if membrane_w not in ("enriched", "broken", "own"):
+                raise InputError(f"membrane_w {membrane_w!r}", path="discretization.membrane_w",
+                                 value=membrane_w, allowed="enriched | broken | own")
+            membrane_w = "own"
+            self._Bm, self._E = self.basis_w, sp.identity(self.Nw, format="csr")
+        elif membrane_w == "enriched":
             self._Bm, self._E = self.spaces.basis_c, self.spaces.E
         elif membrane_w == "broken":
             self._Bm, self._E = self.basis_w, sp.identity(self.Nw, format="csr")
@@ -160,6 +172,9 @@ class FvKProblem:
         self._f_res_w = forms.residual_w_membrane_form()
         self._f_k_uw = forms.tangent_uw_form(self.Y, self.nu)
         self._f_k_ww = forms.tangent_ww_membrane_form(self.Y, self.nu)
+        # Argyris: element-batched assembly of the state-dependent blocks (21 local w DOFs)
+        self._batched = (forms.BatchedAssembler(self.basis_u, self._Bm, self.Y, self.nu)
+                         if self.spaces.elem_w_name == "argyris" else None)
 
         # boundary conditions
         if periodic is None:
@@ -171,8 +186,13 @@ class FvKProblem:
         mask[self.dirichlet.dofs] = False
         self._T = None          # y = T x + lift when there are cyclic relations
         self._lift_rel = None
+        relations = []
         if periodic is not None:
-            sl, ms, co = periodic_relations(self.spaces, periodic)
+            relations.append(periodic_relations(self.spaces, periodic))
+        if self.dirichlet.relations is not None and self.dirichlet.relations[0].size:
+            relations.append(self.dirichlet.relations)     # Argyris boundary constraints
+        if relations:
+            sl, ms, co = (np.concatenate(a) for a in zip(*relations))
             fixed = ~mask
             rel = ~fixed[sl]                       # slaves that are Dirichlet stay Dirichlet
             sl, ms, co = sl[rel], ms[rel], co[rel]
@@ -189,7 +209,7 @@ class FvKProblem:
         self._full2free = -np.ones(N, dtype=np.int64)
         self._full2free[self.free_dofs] = np.arange(self.free_dofs.size)
         self.n = int(self.free_dofs.size)
-        if periodic is not None:
+        if relations:
             rows = np.concatenate([self.free_dofs, sl])
             cols = np.concatenate([np.arange(self.n), self._full2free[ms]])
             vals = np.concatenate([np.ones(self.n), co])
@@ -367,8 +387,12 @@ class FvKProblem:
         if f is None:
             f = self.fields(y, full=True)
         kw = f.as_kwargs()
-        ru = asm(self._f_res_u, self.basis_u, **kw)
-        rw = self._ET @ asm(self._f_res_w, self._Bm, **kw) + self._bending_gradient(y)[0]
+        if self._batched is not None:
+            ru, rwm = self._batched.residual(f)
+            rw = rwm + self._bending_gradient(y)[0]
+        else:
+            ru = asm(self._f_res_u, self.basis_u, **kw)
+            rw = self._ET @ asm(self._f_res_w, self._Bm, **kw) + self._bending_gradient(y)[0]
         parts = [ru, rw]
         if self.Ns:
             parts.append(self._bending_gradient(y)[1])
@@ -389,8 +413,11 @@ class FvKProblem:
         if f is None:
             f = self.fields(y, full=True)
         kw = f.as_kwargs()
-        K_uw = (asm(self._f_k_uw, self._Bm, self.basis_u, **kw) @ self._E).tocsr()
-        K_ww = self._ET @ asm(self._f_k_ww, self._Bm, **kw) @ self._E
+        if self._batched is not None:
+            K_uw, K_ww = self._batched.tangent(f)
+        else:
+            K_uw = (asm(self._f_k_uw, self._Bm, self.basis_u, **kw) @ self._E).tocsr()
+            K_ww = self._ET @ asm(self._f_k_ww, self._Bm, **kw) @ self._E
         if self.Ns == 0:
             K = sp.bmat([[self.K_uu, K_uw], [K_uw.T, K_ww + self.D * self.K_b1]], format="csr")
         else:
@@ -497,13 +524,18 @@ class FvKProblem:
 
     def w_conforming(self, x: np.ndarray) -> np.ndarray:
         """The P2 Lagrange companion E w of the deflection (DOFs of ``spaces.basis_c``):
-        continuous, same vertex values; the field the membrane strain and loads use."""
+        continuous, same vertex values; the field the membrane strain and loads use
+        (Morley). Argyris: the P2 interpolant of w (w itself is what the forms use)."""
         return self.spaces.E @ self.split(x)[1]
 
     def w_at_points(self, x: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """Deflection (conforming companion E w) at points (2, n), e.g. on circles for the
-        azimuthal Fourier analysis of wrinkles. Points must lie inside the mesh."""
-        P = self.spaces.basis_c.probes(np.asarray(points, dtype=float))
+        """Deflection (conforming companion E w; Argyris: w itself) at points (2, n), e.g.
+        on circles for the azimuthal Fourier analysis of wrinkles. Points must lie inside
+        the mesh."""
+        pts = np.asarray(points, dtype=float)
+        if self.spaces.elem_w_name == "argyris":
+            return self.basis_w.probes(pts) @ self.split(x)[1]
+        P = self.spaces.basis_c.probes(pts)
         return P @ self.w_conforming(x)
 
     def quadrature_fields(self, x: np.ndarray) -> dict:
@@ -512,7 +544,10 @@ class FvKProblem:
         (2, 2, ne, nq), ``eps`` strain, ``grad_w`` (2, ne, nq), ``w`` (ne, nq)."""
         f = self.fields(x)
         X = self.basis_u.mapping.F(self.basis_u.X)
-        wq = np.asarray(self.spaces.basis_c.interpolate(self.w_conforming(x)))
+        if self.spaces.elem_w_name == "argyris":
+            wq = np.asarray(self.basis_w.interpolate(self.split(x)[1]))
+        else:
+            wq = np.asarray(self.spaces.basis_c.interpolate(self.w_conforming(x)))
         return {"x": X, "dx": self.basis_u.dx, "N": f.N, "eps": f.eps, "grad_w": f.g, "w": wq}
 
     # ------------------------------------------------------------------ extras

@@ -20,7 +20,10 @@ from skfem import Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVe
 from fvkfem.errors import InputError
 
 #: deflection elements implemented in the energy/residual/tangent forms
-W_ELEMENTS = ("morley", "hhj")
+W_ELEMENTS = ("morley", "hhj", "argyris")
+
+#: default quadrature order of the Argyris element (quintic w; see ``make_spaces``)
+ARGYRIS_INTORDER = 10
 
 
 def _make_w_element(name: str):
@@ -32,11 +35,10 @@ def _make_w_element(name: str):
         from skfem.element import ElementTriP2G   # global P2 with Hessians (fresh object)
         return ElementTriP2G()
     if name == "argyris":
-        raise InputError("the Argyris element is not implemented yet (boundary conditions on "
-                         "curved edges need rotated DOFs)", path="discretization.element",
-                         value=name, allowed="morley | hhj")
+        from .argyris import ElementTriArgyrisScaled   # well-conditioned, fresh object
+        return ElementTriArgyrisScaled()
     raise InputError(f"unknown deflection element {name!r}", path="discretization.element",
-                     value=name, allowed="morley | hhj")
+                     value=name, allowed="morley | hhj | argyris")
 
 
 def _make_u_element(degree: int):
@@ -116,17 +118,30 @@ def make_spaces(mesh: MeshTri, element: str = "morley", u_degree: int = 2,
 
     ``intorder`` defaults to 4: exact for the quartic membrane energy of P2 u / quadratic w
     (Morley, or P2 w of the HHJ mixed element, whose moments are linear).
+    Argyris (quintic w) defaults to ``ARGYRIS_INTORDER`` = 10: exact for the bending
+    energy (Hessians cubic: degree 6), the pressure load (5), the pre-stressed linear
+    plate's (N0 grad w).grad phi (8) and K_uw (9); the fully nonlinear membrane terms
+    (1/2 |grad w|^2 is degree 8, so N:eps, (N grad w).grad phi and the tangent are degree
+    16) are under-integrated. Measured on the clamped-held plate at w0/t = 2.9 (tests/fem/
+    test_argyris.py): order 10 vs 16 changes w(0) by 6e-7 (h = 0.42) and 3e-9 (h = 0.22)
+    relative, against discretisation errors of 1.3e-2 and 3.4e-3 (order 8: 2e-6 / 9e-8;
+    order 6: 2e-5 / 5e-6). Energy, residual and tangent use the same rule, so they stay
+    exactly consistent. Order 16 costs 61 points per triangle against 25.
 
     Elements: 'morley' (w: Morley, 6 DOFs: vertex values + edge normal derivatives) and
     'hhj' (Hellan-Herrmann-Johnson mixed: w in P2 Lagrange, moments in HHJ1 with
-    normal-normal continuity; a saddle-point system).
+    normal-normal continuity; a saddle-point system) and 'argyris' (C1 quintic, 21 DOFs:
+    w, grad w, Hessian at vertices + edge-midpoint normal derivatives; see
+    ``fvkfem.fem.argyris``). For Argyris ``basis_c``/``E`` (the P2 interpolant of w) are
+    still built for consumers of ``w_conforming``, but nothing in the forms or loads uses
+    them: w is conforming itself.
     """
     if not isinstance(mesh, MeshTri):
         raise InputError("mesh must be a skfem.MeshTri", path="mesh", value=type(mesh).__name__,
                          allowed="MeshTri")
     name = element.lower()
     if intorder is None:
-        intorder = 4
+        intorder = ARGYRIS_INTORDER if name == "argyris" else 4
     basis_w = Basis(mesh, _make_w_element(name), intorder=intorder)
     basis_u = Basis(mesh, _make_u_element(u_degree), quadrature=basis_w.quadrature)
     basis_c = Basis(mesh, ElementTriP2(), quadrature=basis_w.quadrature)

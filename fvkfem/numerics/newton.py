@@ -301,6 +301,26 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
     tim = {"assembly": 0.0, "factor": 0.0, "solve": 0.0, "line_search": 0.0}
     inertia = None
     for it in range(1, max_iter + 1):
+        if rn <= tol:
+            # stationary: a minimum if K itself is positive definite, else a saddle
+            t0 = time.perf_counter()
+            fac0 = solver.factorize(K)
+            tim["factor"] += time.perf_counter() - t0
+            inertia = fac0.inertia
+            if inertia[1] <= offset:
+                return NewtonResult(x, True, it - 1, rn, history, solver.backend,
+                                    _finish(tim, t_start), inertia)
+            x, e, moved = _escape_saddle(problem, x, e, K, M)
+            if not moved:
+                raise ConvergenceError("minimize_energy: stuck at a saddle point",
+                                       iterations=it, residual=rn, history=history,
+                                       inertia=inertia)
+            r, K = problem.residual_and_tangent(x)
+            rn = _norm(r)
+            mu = max(mu, 1e-6 * kscale)
+            history.append({"iteration": it, "residual": rn, "energy": e, "shift": mu,
+                            "mode": "negative-curvature"})
+            continue
         # positive-definite shift
         while True:
             t0 = time.perf_counter()
@@ -330,9 +350,6 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
             alpha *= 0.5
         tim["line_search"] += time.perf_counter() - t0
         if not ok:
-            if rn <= tol:      # at round-off level: accept as converged if K is PD
-                mu = 0.0
-                continue
             mu = max(4.0 * mu, 1e-6 * kscale)
             history.append({"iteration": it, "residual": rn, "energy": e, "shift": mu,
                             "alpha": 0.0, "mode": "rejected"})
@@ -352,3 +369,35 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
     raise ConvergenceError(f"minimize_energy: no stable equilibrium after {max_iter} steps "
                            f"(|R| = {rn:.3e}, tol {tol:.3e}, shift {mu:.2e})",
                            iterations=max_iter, residual=rn, history=history)
+
+
+def _escape_saddle(problem, x, e, K, M):
+    """Step along the lowest-curvature eigenvector (K v = lambda M v, lambda < 0) with the
+    largest energy decrease found by doubling the amplitude; returns (x, e, moved)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+    n = K.shape[0]
+    scale = float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
+                                                       1e-300)
+    try:
+        vals, vecs = spla.eigsh(sp.csc_matrix(K), k=1, M=sp.csc_matrix(M), sigma=-1e-3 * scale,
+                                which="LM")
+    except Exception:   # pragma: no cover - eigsh failure
+        return x, e, False
+    v = vecs[:, 0]
+    if vals[0] >= 0 or n == 0:
+        return x, e, False
+    v = v / max(np.abs(v).max(), 1e-300)
+    amp = 1e-6 * max(1.0, float(np.abs(x).max()))
+    best = (e, None)
+    for _ in range(40):
+        for sgn in (1.0, -1.0):
+            et = problem.energy(x + sgn * amp * v)
+            if np.isfinite(et) and et < best[0]:
+                best = (et, sgn * amp)
+        if best[1] is not None and abs(best[1]) < amp:
+            break
+        amp *= 2.0
+    if best[1] is None:
+        return x, e, False
+    return x + best[1] * v, best[0], True

@@ -13,6 +13,13 @@ edge) down to ``l*/n_layer``, ``l* = (D/T)^(1/2)``.  Newton's method with the ex
 Hessian of Pi and a backtracking line search on Pi; load continuation (load factor
 ``lambda`` on ``p, q`` and the line force) with step halving on failure.
 
+``T_I, T_O`` are extracted from the element reactions of the ``u`` dof at ``R`` (weak
+equilibrium), not by differentiating ``u``: in ~1e-9 m layer elements the pointwise
+``N_rr = C (u' + w'^2/2 + nu u/r)`` loses ~1e-8 to round-off (``u ~ 1e-7 m`` differenced
+over ``h``), the reaction does not.  Measured agreement with the collocation solver:
+<= 1e-10 (3e-10 at eps^-1 = 1e6, gamma~ = 1e-6, where refinement no longer helps:
+round-off floor); ~0.1 s per solve.
+
 Essential conditions: ``u(0) = 0``, ``w'(0) = 0`` (regularity), ``w(R_out) = 0``,
 ``w'(R_out) = 0`` when the slope is clamped, ``u(R_out) = (1 - nu) T_pre R_out / Y`` when
 the edge is clamped; the others (``M_rr = 0``, ``N_rr = T_edge``) are natural.

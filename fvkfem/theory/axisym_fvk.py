@@ -77,8 +77,11 @@ smallest of the linear-bending, membrane and pre-tension deflection scales, with
 ``T = max(Y W^2/L^2, |T_pre|, |T_edge|)``.
 
 The moment variable is stored as ``mu = kappa m^`` with ``kappa = min(1, alpha^(-1/2))``
-so that every unknown is O(1) inside the bending layer (solve_bvp's residual is relative
-to ``1 + |y|``).
+so that every unknown is O(1) inside the bending layer, and ``N^, H^`` are stored as
+deviations from their contact-line values in the initial guess (one constant per side):
+solve_bvp's residual is relative to ``1 + |f|`` and, in a cell of width ``h`` (in s), has
+a round-off floor ``~ eps |y| / h``; without the shift that floor reaches 1e-8 in the
+~1e-7-wide cells of the layer at ``alpha = 1e8`` and the mesh refinement runs away.
 
 Numerics
 --------
@@ -91,11 +94,23 @@ contact line (and the outer edge when the slope is clamped) down to ``l*/8``.
 Continuation: homotopy in the bending stiffness, ``alpha`` from ``1e-3`` (a stiff sheet:
 small, linear deflection) to the target in steps of at most a decade (halved on failure),
 re-meshing for the current layer width and reusing the previous solution as initial
-guess; intermediate steps use a loose tolerance.  Without drop the plate is treated in
+guess; intermediate steps use a loose tolerance (1e-5).  Each solve_bvp call may grow
+the mesh to ``min(max_nodes, max(8000, 12 x initial))`` nodes; if the requested ``rtol``
+is below the residual floor (at ``alpha = 1e8``: about 1e-9), the final step is retried
+with ``rtol`` x 10 (up to 1e-6) and a diagnostic says so.  Without drop the plate is treated in
 the same way (the homotopy in ``alpha`` is then a homotopy in ``D``).
 
-Accuracy: see ``tests/theory/test_axisym_fvk.py`` (agreement with the independent
-1D finite-element solver :mod:`fvkfem.theory.axisym_fe`, tolerance refinement).
+Accuracy (measured, ``tests/theory/test_axisym_fvk.py``, ``benchmarks/bench_axisym.py``):
+against the independent energy-minimising FE solver :mod:`fvkfem.theory.axisym_fe`
+(C^2 quintic Hermite ``w``, P4 ``u``) the relative differences in ``T_I, T_O, w(0)`` and
+the energy are <= 1e-10 over eps^-1 in {1e2, 1e4, 1e6} x gamma~ in {1e-2, 1e-4, 1e-6}
+(<= 3e-10 at eps^-1 = 1e6, gamma~ = 1e-6, where the FE is round-off limited in its
+~1e-9 m layer elements); rtol 1e-6 -> 1e-8 changes them by <= 3e-11.  So rtol = 1e-6
+already gives ~1e-10; the default 1e-8 is a safety margin (about 1 s instead of 0.5 s at
+the extreme, 2 cores); rtol = 1e-10 is not reachable at ``alpha = 1e8`` (falls back
+to 1e-9, ~60 s) and changes nothing above 1e-12.  The solver is robust down to zero
+pre-tension (where the axisymmetric state has hoop compression: a diagnostic says so;
+its stability is not examined here).
 """
 
 from __future__ import annotations
@@ -273,11 +288,14 @@ class AxisymSolution:
     arbitrary radii from the collocation interpolant (``side`` selects the limit at ``R``).
 
     Scalars: ``T_I = N_rr(R-)``, ``T_O = N_rr(R+)``, ``center_deflection = w(0)``,
-    ``phi`` (intermediate-scale angle, see :func:`_phi`), ``ell_star = (D/T_I)^(1/2)``,
+    ``phi`` (intermediate-scale angle: outer, bending-free slopes extrapolated to ``R``,
+    see :func:`_phi`), ``phi_fit`` (the same from a fit of the computed slope outside the
+    layer, a check), ``ell_star = (D/T_I)^(1/2)``,
     ``energy`` (Pi, see module docstring), ``converged``, ``iterations`` (total solve_bvp
     Newton iterations), ``continuation_steps``, ``nodes`` (final mesh size), ``residual``
     (max relative collocation residual), ``wall_time_s``, ``diagnostics``.
     Without a drop, ``T_I = T_O = N_rr(R_out/2)`` and ``phi`` is None.
+    ``diagnostics`` notes e.g. that ``l*`` is not small compared with ``R``.
     """
 
     problem: AxisymFvKProblem
@@ -293,6 +311,7 @@ class AxisymSolution:
     T_O: float
     center_deflection: float
     phi: float | None
+    phi_fit: float | None
     ell_star: float
     energy: float
     converged: bool
@@ -315,7 +334,9 @@ class AxisymSolution:
             "problem": {k: (asdict(v) if isinstance(v, DropLoad) else v)
                         for k, v in ((k, getattr(p, k)) for k in p.__dataclass_fields__)},
             "T_I": self.T_I, "T_O": self.T_O, "center_deflection": self.center_deflection,
-            "phi": self.phi, "ell_star": self.ell_star, "energy": self.energy,
+            "phi": self.phi, "phi_fit": self.phi_fit,
+            "phi_method": "outer vertical balance atan(V(R-)/(R T_I)) - atan(V(R+)/(R T_O))",
+            "ell_star": self.ell_star, "energy": self.energy,
             "converged": self.converged, "iterations": self.iterations,
             "continuation_steps": self.continuation_steps, "nodes": self.nodes,
             "residual": self.residual, "wall_time_s": self.wall_time_s,
@@ -369,8 +390,13 @@ def _scales(p: AxisymFvKProblem) -> _Scales:
 class _System:
     """The stacked 10-component system in ``s`` for a given ``alpha`` (homotopy)."""
 
-    def __init__(self, p: AxisymFvKProblem, sc: _Scales, alpha: float):
+    def __init__(self, p: AxisymFvKProblem, sc: _Scales, alpha: float,
+                 shift_in: float = 0.0, shift_out: float = 0.0):
         self.p, self.sc, self.alpha = p, sc, alpha
+        # N^, H^ are stored as deviations from constants (the contact-line values of the
+        # initial guess): the round-off floor of the collocation residual in a cell of
+        # width h is ~ eps |y| / h, and |y| ~ 0 near the contact line this way
+        self.c_in, self.c_out = shift_in, shift_out
         self.kappa = min(1.0, alpha ** -0.5)
         self.ka = self.kappa * alpha          # coefficient of the m' equation for mu
         self.c = p.interface_radius / sc.L    # inner: rho = c s
@@ -401,6 +427,7 @@ class _System:
         b, N = y[1], y[3]
         f[0] = c * rho * b
         f[1] = 0.0
+        N = N + self.c_in
         f[2] = c * ka * (rho * N * b - self.g_in * rho)
         f[3] = 0.0
         f[4] = -c * be * rho * b * b / 2.0
@@ -410,7 +437,7 @@ class _System:
         wo, bo, mo, No, Ho = y[5], y[6], y[7], y[8], y[9]
         f[5] = -Dl * rho * bo
         f[6] = -Dl * (mo / k - 2.0 * bo) / rho
-        f[7] = -Dl * ka * (rho * No * bo - self.g_out * rho)
+        f[7] = -Dl * ka * (rho * (No + self.c_out) * bo - self.g_out * rho)
         f[8] = -Dl * (Ho - No) / rho
         f[9] = -Dl * ((No - Ho) / rho - be * rho * bo * bo / 2.0)
         return f
@@ -420,14 +447,14 @@ class _System:
         m = s.size
         J = np.zeros((10, 10, m))
         rho = c * s
-        b, N = y[1], y[3]
+        b, N = y[1], y[3] + self.c_in
         J[0, 1] = c * rho
         J[2, 1] = c * ka * rho * N
         J[2, 3] = c * ka * rho * b
         J[4, 1] = -c * be * rho * b
         rho = self.rho_out - self.Delta * s
         Dl = self.Delta
-        bo, No = y[6], y[8]
+        bo, No = y[6], y[8] + self.c_out
         J[5, 6] = -Dl * rho
         J[6, 7] = -Dl / (k * rho)
         J[6, 6] = 2.0 * Dl / rho
@@ -455,17 +482,19 @@ class _System:
         r[2] = yb[5] - yb[0]                    # w continuous
         r[3] = yb[6] - yb[1]                    # b continuous
         r[4] = yb[7] - yb[2]                    # m continuous
-        r[5] = yb[8] - yb[3] - self.jump        # [N] = gamma cos(theta)/T
-        r[6] = yb[9] - yb[4] - nu * self.jump   # [H] = nu [N]
+        dc = self.c_out - self.c_in
+        r[5] = yb[8] - yb[3] + dc - self.jump        # [N] = gamma cos(theta)/T
+        r[6] = yb[9] - yb[4] + dc - nu * self.jump   # [H] = nu [N]
         r[7] = ya[5]                            # w(R_out) = 0
         if self.p.slope == "clamped":
             r[8] = ya[6]
         else:
             r[8] = ya[7] / k - (1.0 - nu) * ya[6]
+        co = self.c_out
         if self.p.outer == "clamped":
-            r[9] = ya[9] - nu * ya[8] - self._outer_data()
+            r[9] = (ya[9] + co) - nu * (ya[8] + co) - self._outer_data()
         else:
-            r[9] = ya[8] - self._outer_data()
+            r[9] = ya[8] + co - self._outer_data()
         return r
 
     def bc_jac(self, ya: np.ndarray, yb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -487,7 +516,23 @@ class _System:
             A[9, 8] = 1.0
         return A, Bm
 
-    # conversion between the stacked state and nondimensional (w, b, m, N, H) ----------
+    # conversion between the stored state and nondimensional (w, b, m, N, H) x 2 --------
+    def to_internal(self, z: np.ndarray) -> np.ndarray:
+        y = z.copy()
+        y[2] *= self.kappa
+        y[7] *= self.kappa
+        y[3:5] -= self.c_in
+        y[8:10] -= self.c_out
+        return y
+
+    def to_phys(self, y: np.ndarray) -> np.ndarray:
+        z = y.copy()
+        z[2] /= self.kappa
+        z[7] /= self.kappa
+        z[3:5] += self.c_in
+        z[8:10] += self.c_out
+        return z
+
     def rho_of(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.c * s, self.rho_out - self.Delta * s
 
@@ -603,40 +648,37 @@ def _initial_state(p: AxisymFvKProblem, sc: _Scales) -> Callable[[np.ndarray], n
     return f
 
 
-def _to_mu(y_phys: np.ndarray, kappa: float) -> np.ndarray:
-    y = y_phys.copy()
-    y[2] *= kappa
-    y[7] *= kappa
-    return y
+def _phi(p: AxisymFvKProblem, N_I: float, N_O: float, sol_in: Callable, sol_out: Callable,
+         ell_in: float, ell_out: float, diags: list[str]) -> tuple[float | None, float | None]:
+    """Intermediate-scale angle phi [rad]: returns ``(phi, phi_fit)``.
 
+    ``phi`` (primary): the *outer* (bending-free) slope on each side extrapolated to the
+    contact line.  Outside the bending layer the integrated vertical balance
+    ``r [N_rr w' - D (Δw)'] = V`` gives ``w' = V/(r N_rr) (1 + O(l*^2/R^2))``; ``V`` and
+    ``N_rr`` are smooth up to ``R-`` and from ``R+`` (the layer changes ``N_rr`` only at
+    higher order), so the extrapolated wet and dry slopes are ``V(R-)/(R T_I)`` and
+    ``V(R+)/(R T_O)`` (``V(R+) = q R^2/2``, 0 for a drop alone), and
+    ``phi = atan(V(R-)/(R T_I)) - atan(V(R+)/(R T_O))`` -- for ``q = 0`` the paper's
+    ``T_I sin(phi) = gamma sin(theta)`` to the FvK accuracy (small slopes).
 
-def _from_mu(y: np.ndarray, kappa: float) -> np.ndarray:
-    z = y.copy()
-    z[2] /= kappa
-    z[7] /= kappa
-    return z
-
-
-def _phi(p: AxisymFvKProblem, sol_in: Callable, sol_out: Callable, ell_in: float,
-         ell_out: float, diags: list[str]) -> float | None:
-    """Intermediate-scale angle phi [rad].
-
-    Method: on each side the slope w'(r) is sampled in a window outside the bending
-    boundary layer, ``8 l* <= |r - R| <= 24 l*`` (``l* = (D/N_rr)^(1/2)`` of that side),
-    where the layer's exponential tail is below ``e^-8 ~ 3e-4``; a quadratic least-squares fit
-    is extrapolated to ``r = R``; ``phi = atan(w'_wet(R)) - atan(w'_dry(R))``.  If
-    ``24 l*`` exceeds ``R/4`` (wet) or ``(R_out - R)/4`` (dry) the window is capped there
-    and a diagnostic is added (``l*`` is then not small compared with ``R``).
+    ``phi_fit`` (check): the computed ``w'(r)`` sampled on each side in the window
+    ``8 l* <= |r - R| <= 24 l*`` (``l* = (D/N_rr)^(1/2)`` of that side), fitted by a
+    quadratic and extrapolated to ``R``; the layer's tail ``~ e^-8`` limits it to a few
+    1e-4 relative.  If ``24 l*`` exceeds a quarter of the wet (``R``) or dry
+    (``R_out - R``) width the window is capped and a diagnostic is added.
     """
     if p.drop is None:
-        return None
+        return None, None
     R = p.drop.R
+    Vr_in = float(p.V_over_r(np.array(R), -1))    # V(R-)/R
+    Vr_out = float(p.V_over_r(np.array(R), 1))    # V(R+)/R
+    phi = math.atan(Vr_in / N_I) - math.atan(Vr_out / N_O)
     out = []
     for side, fn, ell, room in ((-1, sol_in, ell_in, R), (1, sol_out, ell_out, p.R_out - R)):
         lo, hi = 8.0 * ell, 24.0 * ell
         if hi > 0.25 * room:
             diags.append(f"phi: l* = {ell:.3g} m is not << the {'wet' if side < 0 else 'dry'}"
-                         f" width {room:.3g} m; extrapolation window capped, phi inaccurate")
+                         f" width {room:.3g} m; fit window capped, phi_fit inaccurate")
             hi = 0.25 * room
             lo = min(lo, 0.5 * hi)
         d = np.linspace(lo, hi, 25)
@@ -644,25 +686,29 @@ def _phi(p: AxisymFvKProblem, sol_in: Callable, sol_out: Callable, ell_in: float
         slope = fn(r)
         cf = np.polyfit(d, slope, 2)
         out.append(math.atan(np.polyval(cf, 0.0)))
-    return out[0] - out[1]
+    return phi, out[0] - out[1]
 
 
 def solve_axisym_fvk(problem: AxisymFvKProblem, *, rtol: float = 1e-8,
                      initial: AxisymSolution | None = None, continuation: bool = True,
-                     max_nodes: int = 400_000, alpha_start: float = 1e-3,
+                     max_nodes: int = 100_000, alpha_start: float = 1e-3,
                      verbose: bool = False) -> AxisymSolution:
     """Solve the axisymmetric FvK problem with bending (see module docstring).
 
     ``rtol`` is solve_bvp's tolerance on the relative collocation residual in the final
     step (the boundary conditions are solved to ``rtol`` too); the resulting relative
-    error of ``T_I, T_O, w(0)`` is about ``rtol`` or smaller (tested against the
-    independent FE solver).  ``initial``: a previous solution (e.g. at nearby parameters)
+    error of ``T_I, T_O, w(0)`` is far smaller: <= 3e-10 for any rtol <= 1e-6 up to
+    eps^-1 = 1e6, gamma~ = 1e-6 (tested against the independent FE solver).  If ``rtol``
+    is below the collocation residual's round-off floor it is relaxed (x 10 at a time, up
+    to 1e-6) and ``diagnostics`` says so.  ``initial``: a previous solution (e.g. at nearby parameters)
     used as initial guess for a direct solve at the target; with ``continuation`` the
     bending stiffness is continued from a stiff sheet to the target if the direct solve
     fails or no ``initial`` is given.  Raises :class:`fvkfem.errors.ConvergenceError`
     (with ``iterations`` and ``residual``) on failure; never returns NaN.
     """
     t0 = time.perf_counter()
+    if not (1e-13 <= rtol <= 1e-2):
+        raise InputError("rtol out of range", path="rtol", value=rtol, allowed="[1e-13, 1e-2]")
     p = problem
     sc = _scales(p)
     diags: list[str] = []
@@ -677,7 +723,6 @@ def solve_axisym_fvk(problem: AxisymFvKProblem, *, rtol: float = 1e-8,
         if initial.problem.interface_radius != p.interface_radius or \
                 initial.problem.R_out != p.R_out:
             raise InputError("initial solution has a different geometry", path="initial")
-        sc0 = _scales(initial.problem)
         guess = _guess_from_solution(initial, p, sc)
         N_i = initial.T_I / sc.T
         N_e = float(initial.N_rr[-1]) / sc.T
@@ -692,24 +737,35 @@ def solve_axisym_fvk(problem: AxisymFvKProblem, *, rtol: float = 1e-8,
             schedule = [alpha_t]
 
     def attempt(alpha: float, guess_fn, tol: float, N_i: float, N_e: float):
-        sysm = _System(p, sc, alpha)
+        z1 = guess_fn(np.array([1.0]))
+        sysm = _System(p, sc, alpha, shift_in=float(z1[3, 0]), shift_out=float(z1[8, 0]))
         widths, start = _layer_widths(p, sysm, N_i, N_e)
         x = _graded_mesh(widths, start)
-        y0 = _to_mu(guess_fn(x), sysm.kappa)
+        y0 = sysm.to_internal(guess_fn(x))
+        # cap the growth of the mesh: when the residual stalls at its round-off floor
+        # solve_bvp keeps doubling the mesh (and the residual grows); stop early instead
+        cap = min(max_nodes, max(8000, 12 * x.size))
         res = solve_bvp(sysm.fun, sysm.bc, x, y0, S=sysm.S, fun_jac=sysm.jac,
-                        bc_jac=sysm.bc_jac, tol=tol, bc_tol=tol, max_nodes=max_nodes)
+                        bc_jac=sysm.bc_jac, tol=tol, bc_tol=tol, max_nodes=cap,
+                        verbose=2 if (verbose and alpha >= alpha_t) else 0)
         ok = res.status == 0 and np.all(np.isfinite(res.y))
         return ok, res, sysm
 
     def guess_of(res, sysm) -> Callable[[np.ndarray], np.ndarray]:
-        k = sysm.kappa
-        return lambda s: _from_mu(res.sol(s), k)
+        return lambda s: sysm.to_phys(res.sol(s))
 
     res = sysm = None
     if schedule:  # direct attempt at the target
-        ok, res, sysm = attempt(alpha_t, guess, rtol, N_i, N_e)
-        tot_iter += res.niter
-        steps += 1
+        tol_d = rtol
+        while True:
+            ok, res, sysm = attempt(alpha_t, guess, tol_d, N_i, N_e)
+            tot_iter += res.niter
+            steps += 1
+            if ok or res.status != 1 or tol_d >= 1e-6:
+                break
+            tol_d = min(1e-6, 10.0 * tol_d)
+            diags.append(f"rtol={tol_d / 10:.1e} not reachable (collocation residual floor "
+                         f"from round-off in the thin layer); retried at {tol_d:.1e}")
         if not ok:
             if not continuation:
                 raise ConvergenceError(
@@ -725,20 +781,29 @@ def solve_axisym_fvk(problem: AxisymFvKProblem, *, rtol: float = 1e-8,
         cur_guess = guess
         last_alpha = None
         ni, ne = N_i, N_e
+        tol_final = rtol
         while True:
             final = alpha >= alpha_t * (1 - 1e-12)
-            tol = rtol if final else max(rtol, 1e-5)
+            tol = tol_final if final else max(rtol, 1e-5)
             ok, r_try, s_try = attempt(alpha, cur_guess, tol, ni, ne)
             tot_iter += r_try.niter
             steps += 1
+            if final and not ok and r_try.status == 1 and tol_final < 1e-6:
+                # max_nodes reached: the relative collocation residual has a round-off
+                # floor in very thin layers (it grows again under refinement); relax
+                tol_final = min(1e-6, 10.0 * tol_final)
+                diags.append(f"rtol={tol:.1e} not reachable (collocation residual floor "
+                             f"from round-off in the thin layer); retried at {tol_final:.1e}")
+                continue
             if verbose:
                 print(f"  alpha={alpha:.3e} ok={ok} nodes={r_try.x.size} it={r_try.niter}"
                       f" {r_try.message}")
             if ok:
                 res, sysm = r_try, s_try
                 cur_guess = guess_of(res, sysm)
-                ni = max(float(res.y[3, -1]), 1e-3)
-                ne = max(float(res.y[8, 0]), 1e-3)
+                yp = sysm.to_phys(res.y)
+                ni = max(float(yp[3, -1]), 1e-3)
+                ne = max(float(yp[8, 0]), 1e-3)
                 if final:
                     break
                 last_alpha = alpha
@@ -784,7 +849,6 @@ def _build_solution(p: AxisymFvKProblem, sc: _Scales, sysm: _System, res, iters:
                     steps: int, diags: list[str], t0: float) -> AxisymSolution:
     L, W, T = sc.L, sc.W, sc.T
     Y, D, nu = p.Y, p.B, p.nu
-    k = sysm.kappa
     Rs = p.interface_radius
     sol = res.sol
 
@@ -796,9 +860,8 @@ def _build_solution(p: AxisymFvKProblem, sc: _Scales, sysm: _System, res, iters:
         else:
             s = (p.R_out - r) / (p.R_out - Rs)
             off = 5
-        y = sol(np.clip(s, 0.0, 1.0))
+        y = sysm.to_phys(sol(np.clip(s, 0.0, 1.0)))
         wh, bh, mh, Nh, Hh = (y[off + i] for i in range(5))
-        mh = mh / k
         rho = r / L
         w = W * wh
         dw = W / L * rho * bh
@@ -844,10 +907,13 @@ def _build_solution(p: AxisymFvKProblem, sc: _Scales, sysm: _System, res, iters:
         diags.append("hoop stress is compressive somewhere: the axisymmetric state may be "
                      "unstable to wrinkling (not checked here)")
 
-    phi = None
+    phi = phi_fit = None
     if p.drop is not None and math.isfinite(ell_in) and math.isfinite(ell_out):
-        phi = _phi(p, lambda r: phys(r, -1)["dw"], lambda r: phys(r, 1)["dw"],
-                   ell_in, ell_out, diags)
+        phi, phi_fit = _phi(p, T_I, T_O, lambda r: phys(r, -1)["dw"],
+                            lambda r: phys(r, 1)["dw"], ell_in, ell_out, diags)
+        if abs(phi_fit - phi) > 1e-2 * abs(phi):
+            diags.append(f"phi: outer-balance value {phi:.6g} and window fit {phi_fit:.6g} "
+                         "differ by more than 1 %")
 
     def f_in(r):
         d = phys(r, -1)
@@ -865,7 +931,7 @@ def _build_solution(p: AxisymFvKProblem, sc: _Scales, sysm: _System, res, iters:
     return AxisymSolution(
         problem=p, r=r_all, w=arr["w"], dw=arr["dw"], d2w=arr["d2w"], u=arr["u"],
         N_rr=arr["N_rr"], N_tt=arr["N_tt"], M_rr=arr["M_rr"], T_I=T_I, T_O=T_O,
-        center_deflection=w0, phi=phi, ell_star=ell, energy=energy, converged=True,
+        center_deflection=w0, phi=phi, phi_fit=phi_fit, ell_star=ell, energy=energy, converged=True,
         iterations=int(iters), continuation_steps=int(steps), nodes=int(res.x.size),
         residual=resid, wall_time_s=time.perf_counter() - t0, diagnostics=tuple(diags),
         fields=fields)

@@ -24,6 +24,7 @@ REGISTERED: tuple[str, ...] = (
     "theory_approximant",
     "theory_finite_size_roundtrip",
     "axisym_fvk_leading_order_limit",
+    "drop_onset_fourier",
 )
 
 VALIDATION_DIR = Path(__file__).resolve().parents[2] / "validation"

@@ -49,6 +49,13 @@ def drop_problem(gamma_tilde: float, bendability: float, tau_pre_bar: float = 1.
                             **kw)
 
 
+@pytest.fixture(autouse=True)
+def _skip_slow_by_default(request):
+    """@pytest.mark.slow tests here run only with -m slow (as in tests/fem)."""
+    if "slow" in request.keywords and "slow" not in (request.config.getoption("-m") or ""):
+        pytest.skip("slow; run with -m slow")
+
+
 def rel(a: float, b: float) -> float:
     return abs(a - b) / abs(b)
 
@@ -75,10 +82,9 @@ def test_linear_plate_limit(slope, edge):
     E, t, a = 1e9, 1e-4, 1e-2
     q = 1e-6 * E * t ** 4 / a ** 4          # w0/t ~ 2e-7: linear
     p = AxisymFvKProblem(E=E, t=t, nu=NU, R_out=a, q=q, slope=slope)
-    try:
-        ref = plate_center_deflection(q, a, p.B, NU, edge=edge)
-    except Exception:  # pragma: no cover - closed_forms naming
-        ref = q * a ** 4 / (64 * p.B) * (1.0 if slope == "clamped" else (5 + NU) / (1 + NU))
+    ref = plate_center_deflection(q, a, p.B, NU, edge=edge)
+    assert ref == pytest.approx(q * a ** 4 / (64 * p.B)
+                                * (1.0 if slope == "clamped" else (5 + NU) / (1 + NU)), rel=1e-14)
     s = solve_axisym_fvk(p)
     f = solve_axisym_fe(p)
     assert s.center_deflection < 0  # pushed towards -z
@@ -115,8 +121,9 @@ def test_signs_and_jumps(moderate):
         assert float(wet[k][0]) == pytest.approx(float(dry[k][0]), rel=1e-9, abs=1e-30)
     far = s.fields(np.array([1.5, 4.0]) * p.drop.R)
     assert np.all(np.abs(far["dw"]) < 1e-6 * s.phi)
-    # phi agrees with the membrane vertical balance T_I sin(phi) ~ gamma sin(theta)
-    assert s.phi == pytest.approx(math.asin(g * math.sin(th) / s.T_I), rel=0.05)
+    # phi: outer balance tan(phi) = gamma sin(theta)/T_I; the window fit agrees
+    assert s.phi == pytest.approx(math.atan(g * math.sin(th) / s.T_I), rel=1e-12)
+    assert s.phi_fit == pytest.approx(s.phi, rel=1e-2)
     assert not s.diagnostics
     json.dumps(s.to_dict())
     assert len(json.dumps(s.to_dict(include_fields=True))) > 1000
@@ -307,36 +314,53 @@ def test_membrane_limit_bendability():
         S = (p.drop.gamma ** 2 * p.Y) ** (1 / 3)
         s = solve_axisym_fvk(p, rtol=1e-6)
         dev.append(s.T_I / S - lo.T_I_bar)
-        dphi.append(s.phi / (p.drop.gamma / p.Y) ** (1 / 3) - lo.phi_coeff)
+        dphi.append(s.phi_fit / (p.drop.gamma / p.Y) ** (1 / 3) - lo.phi_coeff)
     dev = np.abs(dev)
     slope = np.polyfit(np.log(1 / einv), np.log(dev), 1)[0]
-    slope_phi = np.polyfit(np.log(1 / einv[1:]), np.log(np.abs(dphi[1:])), 1)[0]
-    print("bending deviation", dev, "rate", slope, "phi rate", slope_phi, dphi)
+    print("bending deviation", dev, "rate", slope, "phi_fit - phi_LO", dphi)
     assert abs(slope - 0.5) < 0.05
     assert dev[-1] < 1e-4 * lo.T_I_bar
-    assert abs(dphi[-1]) < 1e-3 * lo.phi_coeff
+    assert np.all(np.abs(dphi) < 2e-3 * lo.phi_coeff)  # window-fit floor ~ e^-8
 
 
-# ------------------------------------------------------------------------------ slow
-@pytest.mark.slow
+# ------------------------------------------------------------- extremes (default suite)
 def test_extreme_tolerance_refinement(extreme):
+    """rtol 1e-6 -> 1e-8 at eps^-1 = 1e6, gamma/Y = 1e-6 (~10 s); FE at 4x resolution."""
     p, s = extreme
     s8 = solve_axisym_fvk(p, rtol=1e-8)
-    s10 = solve_axisym_fvk(p, rtol=1e-10)
-    for a, b, c in ((s.T_I, s8.T_I, s10.T_I), (s.T_O, s8.T_O, s10.T_O),
-                    (s.center_deflection, s8.center_deflection, s10.center_deflection)):
-        print(rel(a, c), rel(b, c))
-        assert rel(a, c) < 1e-9 and rel(b, c) < 1e-10
+    for a, b in ((s.T_I, s8.T_I), (s.T_O, s8.T_O), (s.center_deflection, s8.center_deflection)):
+        print(rel(a, b))
+        assert rel(a, b) < 1e-9
     f = solve_axisym_fe(p, refine=4)
-    assert rel(f.T_I, s10.T_I) < 1e-8
+    assert rel(f.T_I, s8.T_I) < 1e-8 and rel(f.T_O, s8.T_O) < 1e-8
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("gt", [1e-2, 1e-4, 1e-6])
 @pytest.mark.parametrize("einv", [1e2, 1e4, 1e6])
 def test_grid_of_extremes(gt, einv):
+    """Default rtol (1e-8) over the benchmark grid: BVP and FE agree to < 1e-8."""
     p = drop_problem(gt, einv)
     s = solve_axisym_fvk(p)
     f = solve_axisym_fe(p, refine=2)
     assert rel(f.T_I, s.T_I) < 1e-8 and rel(f.T_O, s.T_O) < 1e-8
     assert rel(f.center_deflection, s.center_deflection) < 1e-8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tau", [0.0, 0.1, 3.0])
+@pytest.mark.parametrize("variant", ["free", "clamped_slope", "load"])
+def test_low_tension_and_boundary_variants_extreme(tau, variant):
+    """eps^-1 = 1e6, gamma/Y = 1e-6 at zero / low / high pre-tension (tau_pre = 0 and 0.1
+    are below the wrinkling threshold of membrane theory: the axisymmetric state has hoop
+    compression and is only the unstable reference branch) and all edge variants."""
+    if variant == "load":
+        ref = solve_axisym_fvk(drop_problem(1e-6, 1e6, tau_pre_bar=max(tau, 0.05)), rtol=1e-6)
+        p = drop_problem(1e-6, 1e6, outer="load", T_edge=float(ref.N_rr[-1]))
+    else:
+        p = drop_problem(1e-6, 1e6, tau_pre_bar=tau,
+                         slope="clamped" if variant == "clamped_slope" else "free")
+    s = solve_axisym_fvk(p)
+    f = solve_axisym_fe(p)
+    for a, b in ((f.T_I, s.T_I), (f.T_O, s.T_O), (f.center_deflection, s.center_deflection),
+                 (f.energy, s.energy)):
+        assert rel(a, b) < 1e-8

@@ -1,0 +1,64 @@
+"""``fvkfem bench``: benchmarks that measure and write reports (not tests).
+
+* default: scaling study on the drop scene (Morley), DOFs 1e4 .. ``--max-dofs`` (1e6;
+  ``--quick``: 1e5), one fresh subprocess per size -> ``--out`` (JSON) + .md + .png;
+* ``--elements``: element study (error vs DOFs / wall time, drop scene and clamped-and-held
+  plate) and, if NGSolve is importable, the NGSolve anchor side by side in the same run.
+Progress on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+DEFAULT_OUT = Path("validation/benchmarks/bench.json")
+DEFAULT_OUT_ELEMENTS = Path("validation/benchmarks/elements.json")
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser("bench", help="benchmarks: scaling study, element study",
+                              description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--max-dofs", type=float, default=None,
+                   help="largest size of the scaling study (default 1e6; --quick: 1e5)")
+    p.add_argument("--min-dofs", type=float, default=1e4)
+    p.add_argument("--per-decade", type=int, default=2, help="sizes per decade (default 2)")
+    p.add_argument("--eigen-max-dofs", type=float, default=4e4,
+                   help="run eigsh only up to this size (default 4e4)")
+    p.add_argument("--quick", action="store_true", help="smaller study (up to ~1e5 DOFs)")
+    p.add_argument("--elements", action="store_true",
+                   help="element study (+ NGSolve anchor when ngsolve is installed)")
+    p.add_argument("--no-ngsolve", action="store_true", help="skip the NGSolve anchor")
+    p.add_argument("--out", type=Path, default=None,
+                   help=f"JSON output (default {DEFAULT_OUT}, or {DEFAULT_OUT_ELEMENTS} with "
+                        "--elements); the .md and .png go next to it")
+    return p
+
+
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def run(args) -> int:
+    command = "fvkfem " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
+        if sys.argv and sys.argv[0].endswith("fvkfem") else \
+        "python -m fvkfem " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    if args.elements:
+        from fvkfem.bench import elements
+        out = args.out or DEFAULT_OUT_ELEMENTS
+        data = elements.study(quick=args.quick, ngsolve=not args.no_ngsolve, log=_log)
+        paths = elements.write_report(data, out, command)
+    else:
+        from fvkfem.bench import scaling
+        out = args.out or DEFAULT_OUT
+        max_dofs = args.max_dofs or (1e5 if args.quick else 1e6)
+        data = scaling.study(max_dofs=max_dofs, min_dofs=args.min_dofs,
+                             per_decade=args.per_decade, eigen_max_dofs=args.eigen_max_dofs,
+                             log=_log)
+        paths = scaling.write_report(data, out, command)
+    for p in paths:
+        _log(f"[bench] wrote {p}")
+    return 0

@@ -1,0 +1,36 @@
+"""``fvkfem run CASE.yaml [--out DIR]``: validate, mesh, solve, analyse, write.
+
+Writes DIR/summary.json (contract keys, SI units, z up), fields.vtu (ParaView), pictures
+(PNG), profiles (.npz), run.log and, for continuation runs, checkpoints/.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser("run", help="run a case", description=__doc__)
+    p.add_argument("case", type=Path, help="case file (YAML)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default results/<case name>)")
+    p.add_argument("--refinement", type=float, default=None,
+                   help="override discretization.refinement (e.g. 0.5 for a quick look)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from fvkfem.errors import InputError
+    from fvkfem.pipeline import run as run_case
+
+    if args.refinement is not None and not args.refinement > 0:
+        raise InputError(f"--refinement: got {args.refinement}; allowed: a number > 0",
+                         path="--refinement", value=args.refinement, allowed="> 0")
+    summary = run_case(args.case, args.out, verbose=not args.quiet,
+                       refinement=args.refinement)
+    print(f"fvkfem: {summary['name']}: {summary['status']}, converged={summary['converged']}, "
+          f"wall time {summary['wall_time_s']:.1f} s; summary in "
+          f"{(args.out or Path('results') / summary['name']) / 'summary.json'}")
+    return 0

@@ -1,0 +1,61 @@
+"""Shifted-Newton energy minimisation: from the unstable flat Lamé annulus to a stable
+wrinkled state (tau = T_in/T_out = 2.5 > tau_c = 1.8 for R_out/R_in = 3)."""
+
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(__file__)), "fem"))
+from _meshes import annulus  # noqa: E402
+
+from fvkfem.fem import BoundaryConditions, FvKProblem  # noqa: E402
+from fvkfem.numerics.linear import LinearSolver, available_backends  # noqa: E402
+from fvkfem.numerics.newton import minimize_energy, newton  # noqa: E402
+
+pytestmark = pytest.mark.skipif("pardiso" not in available_backends(),
+                                reason="needs PARDISO inertia")
+
+
+def test_flat_unstable_annulus_wrinkles():
+    T_out = 1e-2
+    P = FvKProblem(annulus(1.0, 3.0, 0.4), Y=1.0, nu=0.3, D=1e-5,
+                   bc=BoundaryConditions("load", tension=T_out, inner="load",
+                                         inner_tension=2.5 * T_out))
+    flat = newton(P, P.initial_state())
+    assert np.abs(P.split(flat.x)[1]).max() < 1e-12       # Newton keeps the flat state
+    assert LinearSolver("pardiso").factorize(P.tangent(flat.x)).inertia[1] > 0
+    rng = np.random.default_rng(0)
+    x0 = flat.x.copy()
+    iw = P.free_dofs >= P.Nu
+    x0[iw] += 1e-4 * rng.standard_normal(iw.sum())
+    res = minimize_energy(P, x0, max_iter=150)
+    assert res.converged
+    assert res.inertia == (P.n, 0)                          # a stable equilibrium
+    assert P.energy(res.x) < P.energy(flat.x) - 1e-6 * abs(P.energy(flat.x))
+    assert np.linalg.norm(P.residual(res.x)) < 1e-9 * P.force_scale()
+    th = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+    ms = []
+    for r in (1.2, 1.5):
+        w = P.w_at_points(res.x, np.array([r * np.cos(th), r * np.sin(th)]))
+        F = np.abs(np.fft.rfft(w))
+        ms.append(int(np.argmax(F[1:]) + 1))
+        assert F.max() / 128 > 1e-3                        # a finite wrinkle amplitude
+    print("wrinkle numbers", ms, "iterations", res.iterations)
+    assert ms[0] == ms[1] and ms[0] >= 3
+
+
+def test_escape_from_exact_saddle():
+    """Started *at* the flat equilibrium (R = 0, K indefinite) it must leave along the
+    negative-curvature mode and end at a stable state of lower energy."""
+    T_out = 1e-2
+    P = FvKProblem(annulus(1.0, 3.0, 0.5), Y=1.0, nu=0.3, D=1e-5,
+                   bc=BoundaryConditions("load", tension=T_out, inner="load",
+                                         inner_tension=2.5 * T_out))
+    flat = newton(P, P.initial_state())
+    res = minimize_energy(P, flat.x, max_iter=150)
+    assert any(h.get("mode") == "negative-curvature" for h in res.history)
+    assert res.inertia[1] == 0
+    assert P.energy(res.x) < P.energy(flat.x)
+    assert np.abs(P.split(res.x)[1]).max() > 1e-3
