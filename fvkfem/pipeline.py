@@ -126,6 +126,20 @@ def _run_2d(case, scene, rec: RunRecord, ref, refinement) -> None:
     steps, events = [], []
     with rec.phase("solve"):
         x = P.initial_state()
+        if scene.is_axisymmetric and not scene.is_annulus:
+            # start from the 1D axisymmetric solution at the first parameter value
+            from fvkfem.analysis.axisymmetric import axisym_problem
+            from fvkfem.theory.axisym_fvk import solve_axisym_fvk
+
+            B0 = None if D0 is None else D0 * scene.Y * scene.length_scale**2
+            try:
+                sol0 = ref.axisym if B0 is None else solve_axisym_fvk(
+                    axisym_problem(scene, bending_modulus=B0))
+                if sol0 is not None:
+                    x = build.initial_from_axisym(P, sol0, scene)
+                    rec.log("initial state: the 1D axisymmetric solution, projected")
+            except FvkError as exc:
+                rec.diagnose(f"no 1D initial state ({exc}); starting from the flat sheet")
         res = paths.equilibrium(P, x, log=rec.log)
         x, iters = res.x, res.iterations
         rec.update(newton_iterations=iters)

@@ -4,7 +4,8 @@
 # 2. The package itself with its test extra and the fast direct solver when available.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-libs=(libglu1-mesa libxrender1 libxcursor1 libxft2 libxinerama1 libfontconfig1 libgl1)
+libs=(libglu1-mesa libxrender1 libxcursor1 libxft2 libxinerama1 libfontconfig1 libgl1
+      libegl1 libegl-mesa0 libgl1-mesa-dri)  # the last three: headless pyvista (EGL)
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
   for p in "${libs[@]}"; do

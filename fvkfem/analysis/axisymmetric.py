@@ -110,10 +110,10 @@ def base_state(scene: Scene, solution: AxisymSolution | None = None,
 
 
 def default_m_range(scene: Scene) -> range:
-    """m = 0 .. m_max with m_max = max(24, 4·7(R/ℓ_bc)^{1/2}) (design estimate of N, ×4)."""
+    """m = 0 .. m_max with m_max = max(24, 2.5·7(R/ℓ_bc)^{1/2}) (design estimate of N, ×2.5)."""
     if scene.ell_bc:
         n_est = 7.0 * math.sqrt(scene.length_scale / scene.ell_bc)
-        return range(0, int(min(400, max(24, 4 * n_est))) + 1)
+        return range(0, int(min(400, max(24, 2.5 * n_est))) + 1)
     return range(0, 25)
 
 

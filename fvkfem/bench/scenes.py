@@ -118,7 +118,7 @@ class PlateScene:
 def plate_reference(s: PlateScene = PlateScene()) -> dict:
     from fvkfem.theory.axisym_fvk import clamped_plate_large_deflection
     t0 = time.perf_counter()
-    ref = clamped_plate_large_deflection(s.E, s.t, NU, 1.0, s.q, rtol=1e-11)
+    ref = clamped_plate_large_deflection(s.E, s.t, NU, 1.0, s.q, rtol=1e-10)  # = 1e-11 to 2e-14
     return {"w0": float(ref.center_deflection), "w0_over_t": abs(ref.center_deflection) / s.t,
             "wall_time_s": time.perf_counter() - t0, "converged": bool(ref.converged)}
 

@@ -14,7 +14,9 @@ Quick use (nondimensional: lengths / R, forces per length / Y)::
 
 Elements: 'morley' (default; w Morley with the membrane coupling through the conforming
 P2 companion E w, robust when bending is weak) and 'hhj' (mixed Hellan-Herrmann-Johnson,
-w in P2, moments in HHJ1: a saddle point, see ``FvKProblem.inertia_offset``).
+w in P2, moments in HHJ1: a saddle point, see ``FvKProblem.inertia_offset``) and
+'argyris' (C1 quintic, the high-order conforming reference: membrane strain and loads use
+w itself; boundary constraints from the exact circle, see ``fvkfem.fem.argyris``).
 """
 
 from .boundary import BoundaryConditions, boundary_facets, circle_facets, disc_elements

@@ -299,6 +299,15 @@ class BatchedAssembler:
         b = np.moveaxis(B, -2, 0).reshape(ne, nj, -1)
         return np.matmul(a, np.swapaxes(b, 1, 2))
 
+    def bending(self, D: float, nu: float):
+        """The bending matrix of ``bending_form(D, nu)`` on ``basis_m`` (CSR)."""
+        import scipy.sparse as _sp
+        dx = self.dx
+        H = np.stack([np.asarray(b[0].hess) for b in self.basis_m.basis])  # (nw, 2, 2, ne, nq)
+        tr = H[:, 0, 0] + H[:, 1, 1]
+        Kb = D * ((1.0 - nu) * self._pair(H * dx, H) + nu * self._pair(tr * dx, tr))
+        return _sp.coo_matrix((Kb.ravel(), self._ww), shape=(self.Nw, self.Nw)).tocsr()
+
     def residual(self, f: MembraneFields):
         """(R_u, membrane part of R_w) as full vectors (Nu,), (Nw,)."""
         dx = self.dx

@@ -163,7 +163,12 @@ class FvKProblem:
 
         # state-independent blocks
         self.K_uu = asm(forms.membrane_linear_form(self.Y, self.nu), self.basis_u).tocsr()
-        if self.Ns == 0:
+        # Argyris: element-batched assembly of the state-dependent blocks (21 local w DOFs)
+        self._batched = (forms.BatchedAssembler(self.basis_u, self.basis_w, self.Y, self.nu)
+                         if self.spaces.elem_w_name == "argyris" else None)
+        if self._batched is not None:
+            self.K_b1 = self._batched.bending(1.0, self.nu)                         # D = 1
+        elif self.Ns == 0:
             self.K_b1 = asm(forms.bending_form(1.0, self.nu), self.basis_w).tocsr()  # D = 1
         else:
             self.K_b1 = None
@@ -172,9 +177,6 @@ class FvKProblem:
         self._f_res_w = forms.residual_w_membrane_form()
         self._f_k_uw = forms.tangent_uw_form(self.Y, self.nu)
         self._f_k_ww = forms.tangent_ww_membrane_form(self.Y, self.nu)
-        # Argyris: element-batched assembly of the state-dependent blocks (21 local w DOFs)
-        self._batched = (forms.BatchedAssembler(self.basis_u, self._Bm, self.Y, self.nu)
-                         if self.spaces.elem_w_name == "argyris" else None)
 
         # boundary conditions
         if periodic is None:

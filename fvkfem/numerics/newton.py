@@ -133,6 +133,11 @@ def newton(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float = 1e-13,
                 if ok and energy_mode:
                     et = problem.energy(xt)
                     ok = np.isfinite(et) and et <= e + c1 * alpha * slope
+                    # near convergence the energy change falls below the round-off of the
+                    # energy itself (pre-stress energy >> its variation): judge by residual
+                    if not ok and np.isfinite(et) and \
+                            abs(alpha * slope) <= 1e-9 * max(abs(e), 1e-300):
+                        ok = rnt <= (1.0 - c1 * alpha) * rn
                 elif ok:
                     et = None
                     ok = rnt <= (1.0 - c1 * alpha) * rn

@@ -16,15 +16,27 @@ lambda_min). So the onset is a function of eps^-1 gamma~^(-1/3) (and rho, nu) on
 report it against eps^-1 at the stated gamma~.
 
 For a trial T_pre the 1D full FvK state is solved (warm-started from the nearest solved
-one) and lambda_min(m) is computed per m (:func:`fvkfem.analysis.axisymmetric.base_state`,
-:func:`fvkfem.theory.fourier_stability.fourier_stability`). Lower T_pre means more hoop
-compression, and each lambda_min(m; T_pre) is monotone, so the onset is found by bisection
-in ln T_pre, first on a geometric set of m (keeping only the modes unstable at the
-compressed end), then on every integer m in the window around the coarse critical m.
+one; :func:`fvkfem.analysis.axisymmetric.base_state` turns it into the stability base state)
+and, per m, the sign of lambda_min(m) is read from Sylvester's inertia of the constrained
+second variation K_m of :mod:`fvkfem.theory.fourier_stability` (negative pivots of its
+banded LU: no eigensolve); lambda_min from
+:func:`fvkfem.theory.fourier_stability.fourier_stability` picks the critical m and confirms
+the final bracket (> 0 at the taut end, < 0 at the compressed end). Lower T_pre means more
+hoop compression, and each lambda_min(m; T_pre) is monotone, so the onset is found by
+bisection in ln T_pre, first on a geometric set of m (keeping only the modes unstable at the
+compressed end), then on every integer m around the coarse critical m (the window is
+widened if the critical m lands on its edge). One radial mesh (graded to l*/4 at the
+contact line) serves the whole bisection; halving every size changes nothing at the
+bisection tolerance (lambda_min at the taut end by 4e-5 relative, eps^-1 = 1e4).
 The far-field tension is measured on the 1D solution from the dry Lame field
 N_rr = T_inf + B_L/r^2 (two radii well outside the bending layer), so tau_bar_inf =
 T_inf/T* (sin theta = 1) needs no finite-size model; the leading-order finite-size
 relation (eq. Tedge-2 on the compressed membrane branch) is reported alongside.
+
+Measured (gamma/Y = 1e-4, R_out = 20 R, nu = 0.3; rel_tol 2e-3): eps^-1 = 1e2, 1e3, 1e4,
+1e5 -> onset tau_bar_inf = 0.0759, 0.1342, 0.1735, 0.1973 (tau_c - onset = 0.154, 0.0955,
+0.0562, 0.0324, local exponents 0.21, 0.23, 0.24 -> eps^(1/4) approached slowly), critical
+m = 11, 27, 65, 157 (~ eps^(-0.38)); R_out = 40 R moves the eps^-1 = 1e3 onset by 1e-4.
 """
 
 from __future__ import annotations
@@ -40,7 +52,8 @@ from scipy.optimize import brentq
 
 from fvkfem.validation.runner import CheckResult
 
-__all__ = ["DropOnset", "drop_onset", "negative_eigenvalue_count", "onset_trend", "drop_onset_table",
+__all__ = ["DropOnset", "drop_onset", "negative_eigenvalue_count", "onset_trend",
+           "drop_onset_table",
            "check_theory_constants", "check_theory_approximant",
            "check_finite_size_roundtrip", "check_axisym_leading_order_limit",
            "check_drop_onset_fourier"]
@@ -233,23 +246,35 @@ def drop_onset(bendability: float, gamma_tilde: float = 1e-4, *, rho: float = 20
     lo, hi, cand = bisect(lt_un, lt_st, coarse, coarse_tol)
     m_c = cand[int(np.argmin(lams(lo, cand)))]
     i = coarse.index(m_c)
-    window = list(range(coarse[max(i - 1, 0)] if i > 0 else 1,
-                        (coarse[i + 1] if i + 1 < len(coarse) else m_hi) + 1))
     if i + 1 == len(coarse):
         notes.append(f"critical m = {m_c} is the largest scanned: raise m_max")
-    # stage 2: every m in the window; the stable end is stable for the coarse set only
+    # stage 2: every integer m between the geometric midpoints to the coarse neighbours
+    # (widened, and stage 2 repeated, if the critical m lands on an edge of the window)
+    w_lo = int(math.floor(math.sqrt(m_c * coarse[i - 1]))) if i > 0 else 1
+    w_hi = int(math.ceil(math.sqrt(m_c * coarse[i + 1]))) if i + 1 < len(coarse) else m_hi
     width = hi - lo
-    for _ in range(8):
-        if not np.any(unstable(hi, window)):
+    for _ in range(4):
+        window = list(range(w_lo, w_hi + 1))
+        # the stable end is stable for the coarse set only: re-bracket upwards if needed
+        for _ in range(8):
+            if not np.any(unstable(hi, window)):
+                break
+            lo, hi = hi, hi + width
+        else:  # pragma: no cover
+            raise ValueError("could not re-bracket the onset on the fine m window")
+        lo, hi, cand = bisect(lo, hi, window, rel_tol)
+        lam_lo = lams(lo, cand)
+        m_c = cand[int(np.argmin(lam_lo))]
+        grow_lo = m_c == w_lo and w_lo > 1
+        grow_hi = m_c == w_hi and w_hi < m_hi
+        if not (grow_lo or grow_hi):
             break
-        lo, hi = hi, hi + width
-    else:  # pragma: no cover
-        raise ValueError("could not re-bracket the onset on the fine m window")
-    lo, hi, cand = bisect(lo, hi, window, rel_tol)
-    lam_lo = lams(lo, cand)
-    m_c = cand[int(np.argmin(lam_lo))]
-    if m_c in (window[0], window[-1]) and window[0] > 1:
-        notes.append(f"critical m = {m_c} at the edge of the fine window {window[0]}..{window[-1]}")
+        notes_edge = f"critical m = {m_c} on the edge of the window {w_lo}..{w_hi}: widened"
+        w_lo = max(1, w_lo - (w_hi - w_lo) // 2) if grow_lo else w_lo
+        w_hi = min(m_hi, w_hi + (w_hi - w_lo) // 2) if grow_hi else w_hi
+        width = max(width, 4 * (hi - lo))  # lo stays unstable (it holds m_c): re-check hi
+    else:
+        notes.append(notes_edge)
     sol_lo, _ = state(lo)
     sol_hi, st_hi = state(hi)
     lam_st = float(lams(hi, [m_c])[0])
@@ -382,8 +407,7 @@ def check_theory_approximant(case, quick: bool, figdir: Path) -> CheckResult:
     Pass: the paper set reproduces its measured 3.10 % (within the params window) and the
     fitted set is below ``fitted_bound`` (3 %, the issue's acceptance).
     """
-    from fvkfem.theory.approximant import (FITTED_CONSTANTS, PAPER_CONSTANTS,
-                                           approximant_relative_error, exact_phi_coeff,
+    from fvkfem.theory.approximant import (FITTED_CONSTANTS, PAPER_CONSTANTS, exact_phi_coeff,
                                            fit_constants, max_relative_error,
                                            phi_coeff_approx)
     from fvkfem.theory.leading_order import universal_constants
@@ -474,18 +498,20 @@ def check_finite_size_roundtrip(case, quick: bool, figdir: Path) -> CheckResult:
             T_pre = T_pre_from_T_inf(p, T_inf)
             T_edge = T_edge_from_T_inf(p, T_inf)
             e_phi = abs(inf.T_inf / T_inf - 1.0)
-            e_pre = abs(T_inf_from_T_pre(p, T_pre) / T_inf - 1.0)
+            # T_pre <= 0: the sheet would have to be pushed in to reach T_inf (no clamp)
+            e_pre = abs(T_inf_from_T_pre(p, T_pre) / T_inf - 1.0) if T_pre > 0 else float("nan")
             e_edge = abs(T_inf_from_T_edge(p, T_edge) / T_inf - 1.0)
             ident = abs((T_edge - T_inf) + (1 - p.nu) / (1 + p.nu) * (T_pre - T_inf)) / T_inf
             phi_back = predict(p, T_inf=inf.T_inf).phi
             e_phi2 = abs(phi_back / pr.phi - 1.0)
-            e = max(e_phi, e_pre, e_edge, ident, e_phi2)
+            e = max(v for v in (e_phi, e_pre, e_edge, ident, e_phi2) if v == v)
             worst = max(worst, e)
             ok &= e <= tol
             rows.append({"set": i, "tau_bar": tb, "phi": pr.phi, "wrinkled": pr.wrinkled,
                          "T_pre/T_inf": T_pre / T_inf, "T_edge/T_inf": T_edge / T_inf,
                          "phi->T_inf err": e_phi, "T_inf->phi err": e_phi2,
-                         "T_pre err": e_pre, "T_edge err": e_edge, "identity": ident})
+                         "T_pre err": e_pre if T_pre > 0 else "n/a (T_pre <= 0)",
+                         "T_edge err": e_edge, "identity": ident})
     meas = {"worst_relative_error": worst, "n_cases": len(rows)}
     tables = [("Round trips (relative errors)", rows)]
     if not quick:

@@ -8,6 +8,7 @@ that raises is reported as an error (a failure), never skipped.
 from __future__ import annotations
 
 import importlib
+import os
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -94,7 +95,7 @@ def write_report(results: list[tuple[ValidationCase, CheckResult]], quick: bool,
         for title, rows in r.tables:
             lines += [f"**{title}**", "", markdown_table(rows)]
         for fig in r.figures:
-            rel = Path(fig).resolve().relative_to(path.parent.resolve())
+            rel = Path(os.path.relpath(Path(fig).resolve(), path.parent.resolve()))
             lines += [f"![{case.name}]({rel.as_posix()})", ""]
     path.write_text("\n".join(lines) + "\n")
 

@@ -195,3 +195,43 @@ def vertex_values(problem, x: np.ndarray) -> dict[str, np.ndarray]:
     Ew = problem.w_conforming(x)
     wv = Ew[problem.spaces.basis_c.nodal_dofs[0]]
     return {"u": uv, "w": wv}
+
+
+def initial_from_axisym(problem, sol, scene: Scene) -> np.ndarray:
+    """A 2D state from a 1D axisymmetric solution: u = u_r(r) e_r, w = w(r) (L² projections).
+
+    A Newton start that is already in the basin of the axisymmetric branch: at low
+    tension a full drop load applied to a flat sheet diverges (design.md, prototype).
+    """
+    L = scene.length_scale
+    c = np.asarray(scene.drops_nd[0].center if scene.drops_nd else (0.0, 0.0), float)
+    R = sol.problem.drop.R if sol.problem.drop is not None else None
+
+    def radial(key, x):
+        rr = np.hypot(x[0] - c[0], x[1] - c[1]) * L
+        shape = rr.shape
+        rr = rr.ravel()
+        out = np.empty_like(rr)
+        if R is None:
+            out[:] = sol.fields(rr)[key]
+        else:
+            wet = rr <= R
+            if wet.any():
+                out[wet] = sol.fields(rr[wet], side=-1)[key]
+            if (~wet).any():
+                out[~wet] = sol.fields(rr[~wet], side=+1)[key]
+        return out.reshape(shape), (rr.reshape(shape))
+
+    def fu(x):
+        ur, rr = radial("u", x)
+        d0, d1 = x[0] - c[0], x[1] - c[1]
+        rn = np.maximum(np.hypot(d0, d1), 1e-300)
+        return np.array([ur / L * d0 / rn, ur / L * d1 / rn])
+
+    def fw(x):
+        return radial("w", x)[0] / L
+
+    y = np.zeros(problem.Ntot)
+    y[: problem.Nu] = problem.basis_u.project(fu)
+    y[problem.Nu:problem.Nu + problem.Nw] = problem.basis_w.project(fw)
+    return problem.restrict(problem.apply_bc(y))

@@ -3,14 +3,16 @@
 * FD check energy -> residual -> tangent (with the exact-circle boundary relations).
 * Linear circular plates (one Newton step from the flat state = the linear plate) on
   ``MeshTri.init_circle`` (an inscribed polygon): clamped and simply supported converge at
-  the *geometry-limited* rate O(h^2) (the polygon's domain error), with errors ~60x
-  (clamped) / ~100x (simply supported) below Morley's on the same mesh.
+  the *geometry-limited* rate O(h^2) (the polygon's domain error); on the same mesh the
+  clamped error is ~11x below Morley's (h = 0.057: 5.1e-4 vs 5.8e-3).
 * Babuska's paradox: with the polygon edges' own tangents, 'simply supported' converges
   to the *clamped* value; the exact-circle constraints (default) converge to the simply
   supported one.
 * The element's own order without geometry error: manufactured clamped / simply
   supported solutions on the unit square: H2-seminorm error O(h^4), L2 error O(h^6).
-* Pre-tensioned sheet under a drop vs the 1D axisymmetric FvK solver.
+* Pre-tensioned / load-controlled sheet under a drop, clamped-held large deflection and
+  linear buckling vs the 1D axisymmetric FvK solver and closed forms.
+* Slow (-m slow): finer plates (+ Richardson), drop and large-deflection h-convergence.
 """
 
 import numpy as np
@@ -506,7 +508,9 @@ def test_batched_assembly_matches_forms():
         K_uw, K_ww = P._batched.tangent(f)
         ref = [asm(P._f_res_u, P.basis_u, **kw), asm(P._f_res_w, P._Bm, **kw),
                asm(P._f_k_uw, P._Bm, P.basis_u, **kw), asm(P._f_k_ww, P._Bm, **kw)]
-        for a, b in zip((ru, rw, K_uw, K_ww), ref):
+        from fvkfem.fem import forms
+        ref.append(asm(forms.bending_form(1.0, P.nu), P.basis_w))
+        for a, b in zip((ru, rw, K_uw, K_ww, P.K_b1), ref):
             a = a.toarray() if hasattr(a, "toarray") else a
             b = b.toarray() if hasattr(b, "toarray") else b
             assert np.abs(a - b).max() <= 1e-13 * np.abs(b).max(), name
