@@ -34,7 +34,7 @@ loads:
 discretization:
   element: morley
   refinement: 1.0
-  sector: none              # full disc: the wrinkle number is free to choose
+  sector: auto              # one wavelength of the critical mode (1D Fourier stability): cheap, m fixed to m_c
 continuation:
   parameter: bendability
   start: 1.0e2

@@ -120,7 +120,8 @@ def _run_2d(case, scene, rec: RunRecord, ref, refinement) -> None:
         D0 = None
         if cont and cont.get("parameter") == "bendability":
             D0 = build.bending_nd(scene, float(cont["start"]))
-        P = build.make_problem(case, scene, bundle.mesh, D=D0)
+        P = build.make_problem(case, scene, bundle.mesh, D=D0,
+                               periodic=getattr(bundle, "periodic", None))
         rec.update(dofs=int(P.n), element=case.discretization.element)
     ckpt = _Checkpoints(rec.out_dir, case, bundle.key)
     steps, events = [], []

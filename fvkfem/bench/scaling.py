@@ -228,13 +228,14 @@ def write_report(data: dict, out_json: Path, command: str) -> list[Path]:
     rows = []
     for r in data["sizes"]:
         if "failed" in r:
-            rows.append([f"~{r['target_dofs']:.3g}", "FAILED: " + r["failed"][:80]] + [None] * 11)
+            rows.append([f"~{r['target_dofs']:.3g}", "FAILED: " + r["failed"][:80]] + [None] * 12)
             continue
         t = r["time_s"]
         rows.append([r["dofs"], r["newton"]["iterations"], t["mesh"], t["setup"], t["assembly"],
                      t["factor"], t["solve"], t["line_search"], t["step"],
                      r["ratio_step_over_factor"], t["factor_fresh"], t.get("eigen"),
-                     r["peak_rss_gb"]])
+                     r["peak_rss_gb"],
+                     f"{r['load_average_start'][0]:.1f} / {r['load_average_end'][0]:.1f}"])
     s, f = data["summary"], data["fits"]
     png = out_json.with_suffix(".png")
     series = [{"x": [r["dofs"] for r in good], "y": [r["time_s"][k] for r in good],
@@ -266,7 +267,10 @@ factorisation (analysis + numeric) of the converged tangent. `eigen` = eigsh shi
 
 {report.table(["free DOFs", "Newton it", "mesh s", "setup s", "assembly s/it", "factor s/it",
                "solve s/it", "line search s/it", "step s", "step/factor", "factor fresh s",
-               "eigen s", "peak RSS GB"], rows)}
+               "eigen s", "peak RSS GB", "load avg start / end"], rows)}
+
+(`load avg`: 1-minute load average of the 2-core machine when the size started / ended;
+above 2 means other jobs competed for the cores during that size, inflating its times.)
 
 ## Summary
 

@@ -57,7 +57,11 @@ def _unit_pressure_vector(spaces: Spaces, elements=None, intorder=None):
         return -1.0 * v
 
     if spaces.elem_w_name == "argyris":     # conforming w: the load acts on w itself
-        basis = Basis(mesh, spaces.new_w_element(), intorder=intorder or spaces.intorder, **kw)
+        if elements is None and intorder in (None, spaces.intorder):
+            basis = spaces.basis_w              # same element and rule: reuse (no rebuild)
+        else:
+            basis = Basis(mesh, spaces.new_w_element(), intorder=intorder or spaces.intorder,
+                          **kw)
         return f.assemble(basis), float(np.sum(basis.dx))
     basis = Basis(mesh, ElementTriP2(), intorder=intorder or spaces.intorder, **kw)
     return spaces.E.T @ f.assemble(basis), float(np.sum(basis.dx))

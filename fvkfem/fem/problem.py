@@ -162,7 +162,16 @@ class FvKProblem:
             self.load_vectors.append(lv)
 
         # state-independent blocks
-        self.K_uu = asm(forms.membrane_linear_form(self.Y, self.nu), self.basis_u).tocsr()
+        if self.spaces.elem_w_name == "argyris":
+            # the shared rule (order 10, for the quintic w) is far more than K_uu needs:
+            # its integrand sym grad u : sym grad v is of degree 2 (u_degree - 1) -> exact
+            # with order 2 (u_degree - 1); same matrix to rounding, ~10x cheaper
+            from skfem import Basis
+            bu_lo = Basis(mesh, self.spaces.new_u_element(),
+                          intorder=max(2 * (u_degree - 1), 1))
+            self.K_uu = asm(forms.membrane_linear_form(self.Y, self.nu), bu_lo).tocsr()
+        else:
+            self.K_uu = asm(forms.membrane_linear_form(self.Y, self.nu), self.basis_u).tocsr()
         # Argyris: element-batched assembly of the state-dependent blocks (21 local w DOFs)
         self._batched = (forms.BatchedAssembler(self.basis_u, self.basis_w, self.Y, self.nu)
                          if self.spaces.elem_w_name == "argyris" else None)

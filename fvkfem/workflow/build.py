@@ -97,19 +97,19 @@ def reference_predictions(case: Case, scene: Scene, *, fourier: bool = True) -> 
 def sector_angle(scene: Scene, ref: Reference) -> float | None:
     """Sector angle [deg] of the case: None (full sheet), a number, or 'auto'.
 
-    ``auto``: 360/n with n the largest divisor of the critical m (1D Fourier stability)
-    not exceeding m/2, so that the sector holds at least two wrinkles of the critical
-    mode and the pattern's period divides it; full sheet when there is no critical m.
+    ``auto``: one wavelength of the critical mode of the axisymmetric state (1D Fourier
+    stability at the end of the path), 360/m_c degrees; the sector then admits the
+    wavenumbers m_c, 2 m_c, ... only (say so in the summary). Full sheet when the
+    axisymmetric state is stable (no critical m).
     """
     s = scene.sector
     if s in (None, "none"):
         return None
     if s == "auto":
         m = ref.critical_m
-        if not m or m < 4:
+        if not m or m < 3:
             return None
-        n = max(d for d in range(1, m // 2 + 1) if m % d == 0)
-        return 360.0 / n
+        return 360.0 / m
     return float(s)
 
 
@@ -154,8 +154,11 @@ def mesh_spec(case: Case, scene: Scene, ref: Reference, *, refinement: float | N
     return replace(spec, **over) if over else spec, N
 
 
-def make_problem(case: Case, scene: Scene, mesh, *, D: float | None = None):
-    """The FvKProblem of a scene on ``mesh`` (nondimensional; see the module docstring)."""
+def make_problem(case: Case, scene: Scene, mesh, *, D: float | None = None, periodic=None):
+    """The FvKProblem of a scene on ``mesh`` (nondimensional; see the module docstring).
+
+    ``periodic``: the cyclic pairing of a sector mesh (``MeshBundle.periodic``).
+    """
     from fvkfem.fem import BoundaryConditions, DropLoad, FvKProblem, UniformPressure
 
     Y, L = scene.Y, scene.length_scale
@@ -174,7 +177,8 @@ def make_problem(case: Case, scene: Scene, mesh, *, D: float | None = None):
                             inner_tension=(scene.inner_tension or 0.0) / Y)
     D = scene.B / (Y * L**2) if D is None else D
     element = case.discretization.element
-    return FvKProblem(mesh, Y=1.0, nu=scene.nu, D=D, loads=loads, bc=bc, element=element)
+    return FvKProblem(mesh, Y=1.0, nu=scene.nu, D=D, loads=loads, bc=bc, element=element,
+                      periodic=periodic)
 
 
 def bending_nd(scene: Scene, eps_inv: float) -> float:

@@ -91,11 +91,10 @@ class Stability2D:
 def mode_wavenumber(problem, v: np.ndarray, center: Sequence[float], radii: Sequence[float],
                     n_theta: int = 512) -> tuple[int, float]:
     """Dominant azimuthal wavenumber of the w-part of a DOF vector and its power share."""
-    from fvkfem.analysis.sampling import deflection_sampler
+    from fvkfem.workflow.analyse import sampler
 
-    wat = deflection_sampler(problem)
-    spec = azimuthal_spectrum(lambda p: wat(v, p) - wat(0 * v, p), center, np.asarray(radii),
-                              n_theta)
+    fv, f0 = sampler(problem, v), sampler(problem, 0 * v)
+    spec = azimuthal_spectrum(lambda p: fv(p) - f0(p), center, np.asarray(radii), n_theta)
     power = (spec.amplitudes**2).sum(axis=0)
     m = int(np.argmax(power))
     return m, float(power[m] / max(power.sum(), 1e-300))
@@ -157,11 +156,23 @@ def branch_switch(problem, x_axi: np.ndarray, mode: Mode2D, *, amplitude: float,
     """
     e0 = problem.energy(x_axi)
     v = mode.vector / _w_max(problem, mode.vector)
-    x1 = x_axi + amplitude * v
-    res = minimize_energy(problem, x1, max_iter=max_iter)
+    # 1D search along the mode first: the energy falls like λ s²/2 and turns up at the
+    # amplitude the nonlinearity allows; start the descent from the best sampled point
+    trial = amplitude * 2.0 ** np.arange(-2, 6)
+    energies = [problem.energy(x_axi + a * v) for a in trial]
+    a_best = float(trial[int(np.argmin(energies))])
+    log(f"branch switch: best amplitude along the mode {a_best:.3e} "
+        f"(energy {min(energies) - e0:+.3e} relative to the axisymmetric state)")
+    x1 = x_axi + a_best * v
+    def progress(it: int, h: dict) -> None:
+        if it % 10 == 0:
+            log(f"  energy descent: iteration {it}, |R| = {h.get('residual', float('nan')):.3e}, "
+                f"E = {h.get('energy', float('nan')):.10e}")
+
+    res = minimize_energy(problem, x1, max_iter=max_iter, callback=progress)
     e1 = problem.energy(res.x)
     info = {"energy_axisymmetric": e0, "energy_wrinkled": e1, "mode_m": mode.m,
-            "mode_lambda": mode.value, "amplitude": amplitude,
+            "mode_lambda": mode.value, "amplitude": a_best,
             "iterations": res.iterations, "inertia": res.inertia}
     if not e1 < e0:
         raise NumericalError("branch switch did not lower the energy "

@@ -510,7 +510,8 @@ def test_batched_assembly_matches_forms():
                asm(P._f_k_uw, P._Bm, P.basis_u, **kw), asm(P._f_k_ww, P._Bm, **kw)]
         from fvkfem.fem import forms
         ref.append(asm(forms.bending_form(1.0, P.nu), P.basis_w))
-        for a, b in zip((ru, rw, K_uw, K_ww, P.K_b1), ref):
+        ref.append(asm(forms.membrane_linear_form(P.Y, P.nu), P.basis_u))   # K_uu, order 10
+        for a, b in zip((ru, rw, K_uw, K_ww, P.K_b1, P.K_uu), ref):
             a = a.toarray() if hasattr(a, "toarray") else a
             b = b.toarray() if hasattr(b, "toarray") else b
             assert np.abs(a - b).max() <= 1e-13 * np.abs(b).max(), name

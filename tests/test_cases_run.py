@@ -1,0 +1,38 @@
+"""`fvkfem run` on every case in cases/ (reduced resolution): it succeeds and its summary
+carries every contract key (design.md, "Interfaces")."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fvkfem.cli import main
+from fvkfem.io.results import SUMMARY_KEYS
+
+CASES = sorted((Path(__file__).resolve().parents[1] / "cases").glob("*.yaml"))
+# reduced resolution per case (the default meshes are for production runs)
+REFINEMENT = {"quickstart": 0.6, "several_drops": 0.25, "taut_drop": 0.25,
+              "lame_annulus": 0.3}
+
+
+def test_cases_exist():
+    names = {p.stem for p in CASES}
+    assert {"quickstart", "taut_drop", "several_drops", "lame_annulus", "clamped_plate",
+            "large_deflection_plate"} <= names
+
+
+@pytest.mark.parametrize("case", CASES, ids=[p.stem for p in CASES])
+def test_run_case(case, tmp_path, capsys):
+    out = tmp_path / case.stem
+    rc = main(["run", str(case), "--out", str(out), "--quiet",
+               "--refinement", str(REFINEMENT.get(case.stem, 0.5))])
+    summary = json.loads((out / "summary.json").read_text())
+    assert rc == 0, summary.get("reason")
+    missing = [k for k in SUMMARY_KEYS if k not in summary]
+    assert not missing
+    assert summary["converged"] is True
+    assert summary["dofs"] > 0 and summary["wall_time_s"] > 0
+    assert summary["center_deflection"] is not None and summary["center_deflection"] < 0
+    if "drop" in case.stem or case.stem == "quickstart":
+        assert summary["T_I"] > 0 and summary["T_O"] > 0 and summary["phi"] > 0
+    assert (out / "run.log").stat().st_size > 0
