@@ -14,6 +14,10 @@
 #   expected wrinkle number ~ 40 (design estimate at epsilon^-1 = 1e3; m ~ eps^(-1/4))
 # Continuation in bendability from epsilon^-1 = 100 (a 10x stiffer sheet) to the physical
 # value follows the wrinkled branch once the stability analysis detects the onset.
+# sector: auto runs one wavelength of the critical mode of the axisymmetric state (1D
+# Fourier stability: m_c = 23 here) on a cyclic sector, ~25k DOFs instead of ~6e5 for the
+# full disc; the wrinkle number is then fixed to m_c (the summary says so). Measured: 82 s
+# on 2 cores, N = 23, L_I = 0.92 mm, L_O = 1.85 mm (TFT: 0.90, 1.92 mm).
 name: quickstart
 sheet:
   radius: 8.0e-3            # R_out [m]

@@ -25,8 +25,12 @@ from fvkfem.workflow import build
 
 
 def run(case_path: Path, out_dir: Path | None = None, *, verbose: bool = True,
-        refinement: float | None = None) -> dict[str, Any]:
-    """Run a case; returns the summary. Raises InputError before any computation."""
+        refinement: float | None = None, allow_coarse: bool = False) -> dict[str, Any]:
+    """Run a case; returns the summary. Raises InputError before any computation.
+
+    ``allow_coarse``: a mesh too coarse for the predicted wrinkles is run anyway, with a
+    diagnostic saying the wrinkle number is then set by the mesh (smoke tests, quick looks).
+    """
     case = load_case(case_path)
     scene = Scene.from_case(case)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / case.name
@@ -35,7 +39,7 @@ def run(case_path: Path, out_dir: Path | None = None, *, verbose: bool = True,
     for w in validity_warnings(case):
         rec.diagnose(f"validity: {w}")
     try:
-        _run(case, scene, rec, refinement)
+        _run(case, scene, rec, refinement, allow_coarse)
     except KeyboardInterrupt:
         rec.finish("interrupted", "interrupted by the user (KeyboardInterrupt); the summary "
                                   "and checkpoints hold what was computed")
@@ -46,11 +50,15 @@ def run(case_path: Path, out_dir: Path | None = None, *, verbose: bool = True,
     except FvkError as exc:
         rec.finish("failed", f"{type(exc).__name__}: {exc}")
         raise
+    except Exception as exc:  # a bug: keep the record, then let the traceback through
+        rec.finish("failed", f"internal error (please report): {type(exc).__name__}: {exc}")
+        raise
     return rec.finish("ok")
 
 
 # ------------------------------------------------------------------------------ phases
-def _run(case, scene: Scene, rec: RunRecord, refinement: float | None) -> None:
+def _run(case, scene: Scene, rec: RunRecord, refinement: float | None,
+         allow_coarse: bool = False) -> None:
     with rec.phase("reference"):
         ref = build.reference_predictions(case, scene)
         for d in ref.diagnostics:
@@ -59,7 +67,7 @@ def _run(case, scene: Scene, rec: RunRecord, refinement: float | None) -> None:
     if scene.use_axisymmetric_1d:
         _run_1d(case, scene, rec, ref)
         return
-    _run_2d(case, scene, rec, ref, refinement)
+    _run_2d(case, scene, rec, ref, refinement, allow_coarse)
 
 
 def _run_1d(case, scene, rec: RunRecord, ref) -> None:
@@ -94,7 +102,7 @@ def _plot_1d(out: Path, sol, scene) -> None:
                   ylabel="deflection [m]")
 
 
-def _run_2d(case, scene, rec: RunRecord, ref, refinement) -> None:
+def _run_2d(case, scene, rec: RunRecord, ref, refinement, allow_coarse: bool = False) -> None:
     from fvkfem.geometry import build_mesh, check_mesh, geometry_from_scene
     from fvkfem.workflow import paths
 
@@ -110,8 +118,16 @@ def _run_2d(case, scene, rec: RunRecord, ref, refinement) -> None:
                                   eps_inv=eps_end if scene.bendability else None)
         center = tuple(scene.drops_nd[0].center) if scene.drops_nd else (0.0, 0.0)
         if ref.L_I is not None and N:
-            check_mesh(spec, geom, N=N, L_I=ref.L_I, L_O=ref.L_O, center=center,
-                       max_vertices=2_000_000)
+            from fvkfem.errors import ResolutionError
+
+            try:
+                check_mesh(spec, geom, N=N, L_I=ref.L_I, L_O=ref.L_O, center=center,
+                           max_vertices=2_000_000)
+            except ResolutionError as exc:
+                if not allow_coarse or "too coarse" not in str(exc):
+                    raise
+                rec.diagnose(f"resolution: {exc} -- run anyway (--allow-coarse): the wrinkle "
+                             "number and amplitude of this run are not trustworthy")
         bundle = build_mesh(geom, spec, length_scale=scene.length_scale)
         rec.update(mesh=bundle.summary(), sector_deg=sector)
         rec.log(f"mesh: {bundle.mesh.p.shape[1]} vertices, {bundle.mesh.t.shape[1]} triangles"
@@ -145,7 +161,7 @@ def _run_2d(case, scene, rec: RunRecord, ref, refinement) -> None:
         x, iters = res.x, res.iterations
         rec.update(newton_iterations=iters)
         if cont and cont.get("parameter") == "bendability":
-            r_lo = 0.5 * (ref.L_I or 0.8)
+            r_lo = max(0.5 * (ref.L_I or 0.8), 1.02 * (scene.inner_radius_nd or 0.0))
             r_hi = min(1.2 * (ref.L_O or 2.0), 0.95 * scene.outer_radius_nd)
             x, steps, events = paths.bendability_path(
                 P, x, float(cont["start"]), eps_end, lambda e: build.bending_nd(scene, e),
@@ -156,8 +172,9 @@ def _run_2d(case, scene, rec: RunRecord, ref, refinement) -> None:
                        newton_iterations_per_step=float(np.mean(iters)),
                        path=[s.to_dict() for s in steps], events=_clean(events))
         elif scene.needs_stability and ref.L_I is not None:
-            st = paths.stability(P, x, center=center,
-                                 radii=np.linspace(0.8 * ref.L_I, min(ref.L_O, 0.95 * scene.outer_radius_nd), 5))
+            r_lo = max(0.8 * ref.L_I, 1.02 * (scene.inner_radius_nd or 0.0))
+            r_hi = min(ref.L_O, 0.95 * scene.outer_radius_nd)
+            st = paths.stability(P, x, center=center, radii=np.linspace(r_lo, max(r_hi, 1.01 * r_lo), 5))
             rec.update(stability=st.to_dict())
             if not st.stable:
                 amp = 0.02 * float(np.max(np.abs(P.split(x)[1])))

@@ -11,7 +11,8 @@ from fvkfem.io.results import SUMMARY_KEYS
 
 CASES = sorted((Path(__file__).resolve().parents[1] / "cases").glob("*.yaml"))
 # reduced resolution per case (the default meshes are for production runs)
-REFINEMENT = {"quickstart": 0.6, "several_drops": 0.25, "taut_drop": 0.25,
+# (quickstart runs as a user runs it: the main job, on its auto sector, ~1-2 min)
+REFINEMENT = {"quickstart": 1.0, "several_drops": 0.25, "taut_drop": 0.25,
               "lame_annulus": 0.3}
 
 
@@ -24,15 +25,24 @@ def test_cases_exist():
 @pytest.mark.parametrize("case", CASES, ids=[p.stem for p in CASES])
 def test_run_case(case, tmp_path, capsys):
     out = tmp_path / case.stem
+    coarse = ["--allow-coarse"] if case.stem != "quickstart" else []
     rc = main(["run", str(case), "--out", str(out), "--quiet",
-               "--refinement", str(REFINEMENT.get(case.stem, 0.5))])
+               "--refinement", str(REFINEMENT.get(case.stem, 0.5))] + coarse)
     summary = json.loads((out / "summary.json").read_text())
     assert rc == 0, summary.get("reason")
     missing = [k for k in SUMMARY_KEYS if k not in summary]
     assert not missing
     assert summary["converged"] is True
     assert summary["dofs"] > 0 and summary["wall_time_s"] > 0
-    assert summary["center_deflection"] is not None and summary["center_deflection"] < 0
+    if case.stem == "lame_annulus":  # no material at the centre
+        assert summary["center_deflection"] is None
+    else:
+        assert summary["center_deflection"] is not None and summary["center_deflection"] < 0
     if "drop" in case.stem or case.stem == "quickstart":
         assert summary["T_I"] > 0 and summary["T_O"] > 0 and summary["phi"] > 0
     assert (out / "run.log").stat().st_size > 0
+    if case.stem == "quickstart":  # the main job wrinkles, and says how
+        assert summary["wrinkles"] is not None and summary["wrinkles"]["number"] >= 10
+        assert any(e["event"] == "onset" for e in summary["events"])
+    elif REFINEMENT.get(case.stem, 0.5) < 1 and summary["theory"].get("fourier_stability", {}).get("stable") is False:
+        assert any("resolution" in d for d in summary["diagnostics"])

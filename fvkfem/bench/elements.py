@@ -35,6 +35,10 @@ DROP_LEVELS_QUICK = (6e3, 1.2e4, 2.4e4, 4.8e4)
 #: plate: mesh sizes h per element (Argyris is far more accurate per DOF)
 PLATE_H = {"morley": (0.1, 0.05, 0.025, 0.0125), "hhj": (0.1, 0.05, 0.035, 0.025),
            "argyris": (0.2, 0.1, 0.05, 0.025)}
+#: the anchor run (``fvkfem bench --anchor``): the best element of the study, one level finer
+PLATE_H_ANCHOR = {"argyris": (0.1, 0.05, 0.025, 0.0175)}
+#: NGSolve levels of the anchor run (h = 0.05 took > 8 min in the element study's run)
+NGSOLVE_H_ANCHOR = (0.2, 0.1, 0.07)
 #: Newton tolerances on the plate: ||R|| <= atol + rtol ||F|| with ||F|| ~ 2.6e-5; fvkfem's
 #: HHJ stagnates at ||R|| ~ 5e-13 (roundoff), above the default atol = 1e-13
 PLATE_RTOL, PLATE_ATOL = 1e-9, 1e-11
@@ -109,8 +113,9 @@ def _guarded(fn, *a, log=print, **kw) -> dict:
 
 
 def study(quick: bool = False, ngsolve: bool = True, elements=ELEMENTS, log=print,
-          levels=None, plate_h=None, ngsolve_h=None) -> dict:
-    """Run the study (``levels``/``plate_h``/``ngsolve_h`` override the default sizes)."""
+          levels=None, plate_h=None, ngsolve_h=None, drop_scene: bool = True) -> dict:
+    """Run the study (``levels``/``plate_h``/``ngsolve_h`` override the default sizes;
+    ``drop_scene=False``: plate (+ anchor) only)."""
     from fvkfem.io.results import machine_info
 
     from .scaling import thread_settings
@@ -126,7 +131,7 @@ def study(quick: bool = False, ngsolve: bool = True, elements=ELEMENTS, log=prin
     drop, plate = [], []
     for e in avail:      # warm-up: imports, first-call caches, PARDISO library loading
         _guarded(run_plate, e, 0.5, log=log)
-    for e in avail:
+    for e in avail if drop_scene else ():
         for lv in levels:
             log(f"[bench] drop scene, {e}, ~{lv:.3g} DOFs ...")
             rec = _guarded(run_drop, e, lv, log=log)

@@ -37,10 +37,12 @@ def available() -> tuple[bool, str]:
 
 
 def solve(h: float, order: int = 2, scene: PlateScene = PlateScene(), *,
-          inverse: str = "pardiso", maxerr: float = 1e-12, maxit: int = 30,
+          inverse: str = "pardiso", maxerr: float = 1e-10, maxit: int = 30,
           task_manager: bool = False) -> dict:
     """One NGSolve solve at mesh size ``h``; returns DOFs, w(0) and phase wall times.
 
+    ``maxerr``: NGSolve's Newton stops when sqrt(|du . r|) < maxerr; here sqrt(energy) ~ 2e-3,
+    so 1e-10 is ~5e-8 relative (1e-12 can sit on the roundoff floor on fine meshes).
     ``task_manager``: run Newton inside ``ngsolve.TaskManager()`` (NGSolve's threads; they
     busy-wait, which is slower on an oversubscribed machine) or not (single-threaded
     assembly; the sparse solver may still use its own threads)."""

@@ -3,7 +3,8 @@
 * default: scaling study on the drop scene (Morley), DOFs 1e4 .. ``--max-dofs`` (1e6;
   ``--quick``: 1e5), one fresh subprocess per size -> ``--out`` (JSON) + .md + .png;
 * ``--elements``: element study (error vs DOFs / wall time, drop scene and clamped-and-held
-  plate) and, if NGSolve is importable, the NGSolve anchor side by side in the same run.
+  plate) and, if NGSolve is importable, the NGSolve anchor side by side in the same run;
+* ``--anchor``: the anchor alone (best fvkfem element, one level finer, and NGSolve).
 Progress on stderr.
 """
 
@@ -16,6 +17,7 @@ from pathlib import Path
 
 DEFAULT_OUT = Path("validation/benchmarks/bench.json")
 DEFAULT_OUT_ELEMENTS = Path("validation/benchmarks/elements.json")
+DEFAULT_OUT_ANCHOR = Path("validation/benchmarks/anchor.json")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -31,6 +33,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="smaller study (up to ~1e5 DOFs)")
     p.add_argument("--elements", action="store_true",
                    help="element study (+ NGSolve anchor when ngsolve is installed)")
+    p.add_argument("--anchor", action="store_true",
+                   help="NGSolve anchor only: the best fvkfem element (Argyris) on the plate, "
+                        "one level finer, and NGSolve, in one process")
     p.add_argument("--no-ngsolve", action="store_true", help="skip the NGSolve anchor")
     p.add_argument("--out", type=Path, default=None,
                    help=f"JSON output (default {DEFAULT_OUT}, or {DEFAULT_OUT_ELEMENTS} with "
@@ -46,7 +51,14 @@ def run(args) -> int:
     command = "fvkfem " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
         if sys.argv and sys.argv[0].endswith("fvkfem") else \
         "python -m fvkfem " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    if args.elements:
+    if args.anchor:
+        from fvkfem.bench import elements
+        out = args.out or DEFAULT_OUT_ANCHOR
+        data = elements.study(elements=tuple(elements.PLATE_H_ANCHOR), drop_scene=False,
+                              plate_h=elements.PLATE_H_ANCHOR,
+                              ngsolve_h=elements.NGSOLVE_H_ANCHOR, log=_log)
+        paths = elements.write_report(data, out, command)
+    elif args.elements:
         from fvkfem.bench import elements
         out = args.out or DEFAULT_OUT_ELEMENTS
         data = elements.study(quick=args.quick, ngsolve=not args.no_ngsolve, log=_log)

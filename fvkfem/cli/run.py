@@ -17,6 +17,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help="output folder (default results/<case name>)")
     p.add_argument("--refinement", type=float, default=None,
                    help="override discretization.refinement (e.g. 0.5 for a quick look)")
+    p.add_argument("--allow-coarse", action="store_true",
+                   help="run even if the mesh is too coarse for the predicted wrinkles "
+                        "(recorded in diagnostics; the wrinkle results are then untrustworthy)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     return p
 
@@ -29,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--refinement: got {args.refinement}; allowed: a number > 0",
                          path="--refinement", value=args.refinement, allowed="> 0")
     summary = run_case(args.case, args.out, verbose=not args.quiet,
-                       refinement=args.refinement)
+                       refinement=args.refinement, allow_coarse=args.allow_coarse)
     print(f"fvkfem: {summary['name']}: {summary['status']}, converged={summary['converged']}, "
           f"wall time {summary['wall_time_s']:.1f} s; summary in "
           f"{(args.out or Path('results') / summary['name']) / 'summary.json'}")

@@ -97,6 +97,18 @@ def write_report(results: list[tuple[ValidationCase, CheckResult]], quick: bool,
         for fig in r.figures:
             rel = Path(os.path.relpath(Path(fig).resolve(), path.parent.resolve()))
             lines += [f"![{case.name}]({rel.as_posix()})", ""]
+    bench_dir = path.parent / "benchmarks"
+    bench = sorted(bench_dir.glob("*.md")) if bench_dir.is_dir() else []
+    if bench:
+        lines += ["", "# Benchmarks", "",
+                  "Measured by `fvkfem bench` (see each section for its command and machine "
+                  "state); included here verbatim from validation/benchmarks/.", ""]
+        for md in bench:
+            text = md.read_text()
+            # demote headings and make image links relative to the report
+            text = "\n".join(("#" + ln if ln.startswith("#") else ln) for ln in text.splitlines())
+            text = text.replace("](", f"]({md.parent.name}/").replace(f"]({md.parent.name}/http", "](http")
+            lines += [text, ""]
     path.write_text("\n".join(lines) + "\n")
 
 

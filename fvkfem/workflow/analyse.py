@@ -41,15 +41,20 @@ def sampler(problem, x: np.ndarray):
 def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, Any]:
     L, Y = scene.length_scale, scene.Y
     out: dict[str, Any] = {}
+    diags: list[str] = []
     center = tuple(scene.drops_nd[0].center) if scene.drops_nd else (0.0, 0.0)
     wfun = sampler(problem, x)
-    w0 = float(wfun(np.array([[center[0]], [center[1]]]))[0])
-    out["center_deflection"] = w0 * L
+    if scene.is_annulus:  # no material at the centre
+        w0 = 0.0
+        out["center_deflection"] = None
+        diags.append("center_deflection: null for an annulus (the centre is in the hole)")
+    else:
+        w0 = float(wfun(np.array([[center[0]], [center[1]]]))[0])
+        out["center_deflection"] = w0 * L
     q = problem.quadrature_fields(x)
     pf = polar_fields(q, center)
     R_out = scene.outer_radius_nd
     r_in = scene.inner_radius_nd or 0.0
-    diags: list[str] = []
     profiles: dict[str, np.ndarray] = {}
     if scene.has_drops:
         from fvkfem.fem.boundary import disc_elements

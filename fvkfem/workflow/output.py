@@ -26,7 +26,14 @@ def _full_sheet(problem, pts: np.ndarray, tri: np.ndarray, fields: dict):
                 F[name].append(np.c_[c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]])
             else:
                 F[name].append(v)
-    return np.vstack(P), np.vstack(T), {k: np.concatenate(v) for k, v in F.items()}
+    P, T = np.vstack(P), np.vstack(T)
+    F = {k: np.concatenate(v) for k, v in F.items()}
+    # merge the copies of the seam (and apex) vertices: a valid triangulation for plotting
+    scale = float(np.max(np.abs(P))) or 1.0
+    key = np.round(P / (1e-9 * scale)).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    return P[first], inverse[T], {k: v[first] for k, v in F.items()}
 
 
 def write_outputs(problem, x, case, scene, ref, rec, steps) -> None:
@@ -69,8 +76,12 @@ def write_outputs(problem, x, case, scene, ref, rec, steps) -> None:
     P3, T3, F3 = _full_sheet(problem, pts, tri, {"w": point["w"], "stt": stt_nodal})
     lines = [(tuple(np.asarray(dd.center) * L), dd.radius * L) for dd in scene.drops_nd]
     zoom = (ref.L_O * 1.3 * L) if ref.L_O else None
-    sheet_pictures(rec.out_dir, P3, T3, F3["w"], center=tuple(center), contact_lines=lines,
-                   hoop_stress=F3["stt"], zoom_extent=zoom, title=case.name, log=rec.diagnose)
+    try:
+        sheet_pictures(rec.out_dir, P3, T3, F3["w"], center=tuple(center), contact_lines=lines,
+                       hoop_stress=F3["stt"], zoom_extent=zoom, title=case.name,
+                       log=rec.diagnose)
+    except (RuntimeError, ValueError) as exc:  # a picture must not lose the computed run
+        rec.diagnose(f"pictures of the sheet failed: {type(exc).__name__}: {exc}")
     prof = getattr(rec, "_profiles", {})
     lo = ref.theory.get("leading_order")
     vl = {}

@@ -258,8 +258,15 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
         problem.set_param("D", D_of_eps(10.0**si))
         t0 = time.perf_counter()
         if branch == "axisymmetric":
-            res = newton(problem, xg)
-            method = "newton"
+            try:
+                res = newton(problem, xg)
+                method = "newton"
+            except ConvergenceError as exc:
+                # near an instability the primary branch's Newton stalls: descend the
+                # energy instead; it stops only at a stable state (reported as an event)
+                log(f"Newton failed on the primary branch ({exc}); energy descent")
+                res = minimize_energy(problem, xg, max_iter=300)
+                method = "energy-descent"
         else:
             try:
                 res = newton(problem, xg, max_iter=15)
@@ -275,6 +282,13 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
     res, method, dt = solve_at(s, x)
     x = res.x
     while True:
+        if branch == "axisymmetric" and method == "energy-descent":
+            m0, _ = measure(x)
+            events.append({"event": "primary branch lost", "eps_inv": 10.0**s,
+                           "wrinkle_number": m0,
+                           "note": "Newton failed on the primary branch; the energy descent "
+                                   "reached a stable state, followed from here on"})
+            branch = "wrinkled"
         stable = None
         if res.inertia is not None:
             stable = res.inertia[1] <= int(getattr(problem, "inertia_offset", 0))
