@@ -8,6 +8,9 @@ plate levels (``elements.study``), and for each target error e (the issue's 5e-5
 2.5e-6, and every error NGSolve reached) finds the least wall time in which each side
 reached an error <= e. Wall times are totals: mesh + setup + Newton (NGSolve: Netgen
 mesh + curving, spaces and forms, ``solvers.Newton``; fvkfem: gmsh, FvKProblem, Newton).
+Each NGSolve level runs in a fresh subprocess started from this run (``fresh_process``):
+in the process that has run fvkfem's PARDISO, NGSolve was 10-50x slower (h = 0.2: 130 s
+vs 2.35 s, same result), which would not be a fair comparison.
 NGSolve runs without its TaskManager, and also with it at the ``TASK_MANAGER_H`` levels;
 per level the faster counts.
 """
@@ -31,7 +34,7 @@ def _best_time(runs, err_key, err):
 
 def compare(fvk_plate_runs: list[dict], quick: bool = False, order: int = 2,
             log=print, hs=None, task_manager_h=TASK_MANAGER_H, warm_up: bool = True,
-            inverse: str = "pardiso") -> dict:
+            inverse: str = "pardiso", fresh_process: bool = True) -> dict:
     from . import ngsolve_plate
     ok, info = ngsolve_plate.available()
     if not ok:
@@ -40,7 +43,7 @@ def compare(fvk_plate_runs: list[dict], quick: bool = False, order: int = 2,
     ref = scenes.plate_reference()
     runs = []
     try:
-        if warm_up:
+        if warm_up and not fresh_process:
             ngsolve_plate.solve(0.5, order, inverse=inverse)  # warm-up (1st call ~10 s)
     except Exception as exc:
         log(f"[bench] NGSolve warm-up failed: {exc}")
@@ -50,7 +53,8 @@ def compare(fvk_plate_runs: list[dict], quick: bool = False, order: int = 2,
         for tm in (False, True) if h in task_manager_h else (False,):
             log(f"[bench] NGSolve HHJ order {order}, h = {h}, TaskManager {tm} ...")
             try:
-                r = ngsolve_plate.solve(h, order, task_manager=tm, inverse=inverse)
+                r = (ngsolve_plate.solve_in_subprocess if fresh_process else
+                     ngsolve_plate.solve)(h, order, task_manager=tm, inverse=inverse)
             except Exception as exc:
                 log(f"[bench]   FAILED: {exc}")
                 runs.append({"h": h, "task_manager": tm,
@@ -121,7 +125,9 @@ def markdown(anc: dict) -> str:
 
 NGSolve {anc['version']}: {ng[0]['discretisation'] if ng else ''}; Netgen OCC disc; Newton
 (`ngsolve.solvers.Newton`, {ng[0]['inverse'] if ng else ''}) on the compiled first variation.
-Same process and run as the fvkfem plate levels above. Where both were run, the faster of
+Same run as the fvkfem plate levels above; each NGSolve level in a fresh subprocess
+(in-process after fvkfem's PARDISO had run, NGSolve was 10-50x slower: h = 0.2 took 130 s
+instead of 2.35 s). Where both were run, the faster of
 with/without NGSolve's TaskManager is kept (all runs listed below).
 
 {table(["h", "elements", "DOFs total", "DOFs free", "DOFs after condensation", "Newton it",

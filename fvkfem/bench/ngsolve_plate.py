@@ -110,3 +110,28 @@ def solve(h: float, order: int = 2, scene: PlateScene = PlateScene(), *,
             "version": ng.__version__,
             "discretisation": f"HDivDiv order {order} (moments), H1 order {order + 1} (w), "
                               f"VectorH1 order 2 (u), curved order {order + 1}, condensed"}
+
+
+def solve_in_subprocess(h: float, order: int = 2, task_manager: bool = False,
+                        inverse: str = "pardiso", timeout: float = 1800.0) -> dict:
+    """``solve`` in a fresh Python process (times measured inside it). Measured on this
+    machine: in a process where fvkfem's PARDISO (pypardiso, MKL) has already run, the same
+    NGSolve solve took 130 s instead of 2.35 s (h = 0.2), so the anchor runs NGSolve here."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = str(Path(__file__).resolve().parents[2])
+    env = dict(os.environ, PYTHONPATH=root + (os.pathsep + os.environ["PYTHONPATH"]
+                                              if os.environ.get("PYTHONPATH") else ""))
+    code = ("import sys; from fvkfem.bench import ngsolve_plate as m, report; "
+            f"print(report.dumps(m.solve({h!r}, {order!r}, task_manager={task_manager!r}, "
+            f"inverse={inverse!r})))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       timeout=timeout)
+    if p.returncode != 0:
+        raise RuntimeError(p.stderr.strip().splitlines()[-1] if p.stderr else "failed")
+    rec = json.loads([ln for ln in p.stdout.splitlines() if ln.startswith("{")][-1])
+    rec["process"] = "fresh subprocess"
+    return rec

@@ -99,7 +99,8 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
         exclude = []
     # wrinkles
     r_lo = max(r_in + 0.02, 0.5 * (ref.L_I or 0.5))
-    r_hi = min(1.25 * (ref.L_O or 0.8 * R_out), 0.97 * R_out)
+    room = R_out - math.hypot(*center)  # circles about an off-centre drop stay on the sheet
+    r_hi = min(1.25 * (ref.L_O or 0.8 * room), 0.97 * room)
     radii = np.linspace(r_lo, r_hi, 60)
     spec = azimuthal_spectrum(wfun, center, radii, n_theta=1024)
     scale = max(float(np.max(np.abs(spec.mean))), abs(w0), 1e-300)

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from fvkfem.bench import anchor, elements, ngsolve_plate, scaling
+from fvkfem.bench import elements, ngsolve_plate, scaling
 
 
 def _finite(*vals):
@@ -45,16 +45,32 @@ def test_elements_study_minimal(tmp_path):
     assert len(paths) == 4 and all(q.exists() for q in paths)
 
 
+_ANCHOR_SNIPPET = """
+from fvkfem.bench import anchor, report
+fvk = [{"element": "morley", "h": 0.4, "dofs": 100, "rel_error_w0": 1e-1,
+        "time_s": {"total": 0.1}}]
+res = anchor.compare(fvk, hs=(0.5,), task_manager_h=(), warm_up=False, log=lambda m: None)
+assert "Verdict" in anchor.markdown(res)
+print(report.dumps(res))
+"""
+
+
 def test_ngsolve_anchor_minimal():
+    """In a fresh process: after PARDISO (MKL) has run in this one, NGSolve's first Newton
+    is ~10x slower here (measured; the benchmark itself warms up first)."""
+    import os
+    import subprocess
+    import sys
     ok, why = ngsolve_plate.available()
     if not ok:
         pytest.skip(f"ngsolve not installed: {why}")
-    fvk = [{"element": "morley", "h": 0.4, "dofs": 100, "rel_error_w0": 1e-1,
-            "time_s": {"total": 0.1}}]
-    res = anchor.compare(fvk, hs=(0.5,), task_manager_h=(), warm_up=False,
-                         inverse="umfpack", log=lambda m: None)   # no 10 s PARDISO start-up
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    env = dict(os.environ, PYTHONPATH=root)
+    p = subprocess.run([sys.executable, "-c", _ANCHOR_SNIPPET], capture_output=True,
+                       text=True, env=env, timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    res = json.loads(p.stdout.strip().splitlines()[-1])
     (r,) = res["ngsolve_runs"]
     assert r["converged"] and r["dofs_condensed"] < r["dofs_free"] <= r["dofs_total"]
     assert _finite(r["w0"], r["rel_error_w0"], r["time_s"]["total"])
     assert isinstance(res["meets_anchor"], bool)
-    assert "Verdict" in anchor.markdown(res)
