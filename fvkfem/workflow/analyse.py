@@ -101,8 +101,17 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
     r_lo = max(r_in + 0.02, 0.5 * (ref.L_I or 0.5))
     room = R_out - math.hypot(*center)  # circles about an off-centre drop stay on the sheet
     r_hi = min(1.25 * (ref.L_O or 0.8 * room), 0.97 * room)
-    radii = np.linspace(r_lo, r_hi, 60)
-    spec = azimuthal_spectrum(wfun, center, radii, n_theta=1024)
+    for attempt in range(6):  # circles must lie on the sheet (polygonal edges, holes)
+        radii = np.linspace(r_lo, r_hi, 60)
+        try:
+            spec = azimuthal_spectrum(wfun, center, radii, n_theta=1024)
+            break
+        except ValueError as exc:
+            if attempt == 5:
+                raise
+            diags.append(f"wrinkle analysis: {exc} at r <= {r_hi:.4g} L; outer circle "
+                         f"radius reduced by 10 %")
+            r_hi = r_lo + 0.9 * (r_hi - r_lo)
     scale = max(float(np.max(np.abs(spec.mean))), abs(w0), 1e-300)
     wr = analyse_wrinkles(spec, exclude=exclude, min_amplitude=1e-4 * scale)
     if wr is not None:
