@@ -141,6 +141,18 @@ def stability(problem, x: np.ndarray, *, k: int = 6, center=(0.0, 0.0),
     return Stability2D(modes, int(n_neg), float(sigma), time.perf_counter() - t0)
 
 
+# ----------------------------------------------------------------------- energy descent
+def descend(problem, x0: np.ndarray, *, max_iter: int = 300, callback=None):
+    """Energy descent to a stable equilibrium, with a tolerance above round-off.
+
+    ``minimize_energy``'s default absolute floor (1e-13) can lie below the round-off of
+    the residual in nondimensional units; use 1e-9 relative to the force scale.
+    """
+    fs = float(problem.force_scale()) if hasattr(problem, "force_scale") else 1.0
+    return minimize_energy(problem, x0, max_iter=max_iter, rtol=1e-9, atol=1e-11 * fs,
+                           callback=callback)
+
+
 # ----------------------------------------------------------------------- branch switch
 def _w_max(problem, v: np.ndarray) -> float:
     _, w = problem.split(v)
@@ -169,7 +181,7 @@ def branch_switch(problem, x_axi: np.ndarray, mode: Mode2D, *, amplitude: float,
             log(f"  energy descent: iteration {it}, |R| = {h.get('residual', float('nan')):.3e}, "
                 f"E = {h.get('energy', float('nan')):.10e}")
 
-    res = minimize_energy(problem, x1, max_iter=max_iter, callback=progress)
+    res = descend(problem, x1, max_iter=max_iter, callback=progress)
     e1 = problem.energy(res.x)
     info = {"energy_axisymmetric": e0, "energy_wrinkled": e1, "mode_m": mode.m,
             "mode_lambda": mode.value, "amplitude": a_best,
@@ -265,7 +277,7 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
                 # near an instability the primary branch's Newton stalls: descend the
                 # energy instead; it stops only at a stable state (reported as an event)
                 log(f"Newton failed on the primary branch ({exc}); energy descent")
-                res = minimize_energy(problem, xg, max_iter=300)
+                res = descend(problem, xg)
                 method = "energy-descent"
         else:
             try:
@@ -274,7 +286,7 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
                 if res.inertia is not None and res.inertia[1] > int(getattr(problem, "inertia_offset", 0)):
                     raise ConvergenceError("Newton reached an unstable state")
             except ConvergenceError:
-                res = minimize_energy(problem, xg, max_iter=300)
+                res = descend(problem, xg)
                 method = "energy-descent"
         return res, method, time.perf_counter() - t0
 
