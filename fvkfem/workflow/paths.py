@@ -146,10 +146,11 @@ def descend(problem, x0: np.ndarray, *, max_iter: int = 300, callback=None):
     """Energy descent to a stable equilibrium, with a tolerance above round-off.
 
     ``minimize_energy``'s default absolute floor (1e-13) can lie below the round-off of
-    the residual in nondimensional units; use 1e-9 relative to the force scale.
+    the residual in nondimensional units (measured floor ~5e-9 relative on the quickstart
+    sector); use 1e-7 relative to the external force, 1e-9 of the force scale absolute.
     """
     fs = float(problem.force_scale()) if hasattr(problem, "force_scale") else 1.0
-    return minimize_energy(problem, x0, max_iter=max_iter, rtol=1e-9, atol=1e-11 * fs,
+    return minimize_energy(problem, x0, max_iter=max_iter, rtol=1e-7, atol=1e-9 * fs,
                            callback=callback)
 
 
