@@ -38,16 +38,16 @@ VALIDITY_THRESHOLDS: dict[str, tuple[float, str]] = {
     "radians": (3.2, "contact_angle [deg] below this: was it given in radians?"),
 }
 
-# Paper approximant (eq. 4.x) of phi / (gamma sin(theta)/Y)^(1/3) versus tau_bar_inf,
-# accurate to 3 %; only used here to *estimate* the slope for a validity warning.
-_PHI_C, _PHI_A1, _PHI_A2, _PHI_A3, _TAU_WRINKLE = -4.394, 0.839, 0.351, 1.069, 0.2297
+#: the paper's wrinkling threshold, as printed (the theory computes 0.2296747)
+_TAU_WRINKLE = 0.2297
 
 
 def phi_coefficient_estimate(tau_bar: float) -> float:
-    """phi / (gamma sin(theta) / Y)^(1/3) from the paper's approximant (3 % accurate)."""
-    if tau_bar <= _TAU_WRINKLE:
-        return (_PHI_C - 10.0 * math.log(tau_bar)) ** (1.0 / 3.0)
-    return (tau_bar + _PHI_A3) / (tau_bar ** 2 + _PHI_A1 * tau_bar + _PHI_A2)
+    """phi / (gamma sin(theta) / Y)^(1/3) from the paper's approximant (fvkfem.theory);
+    only used here to *estimate* the slope for a validity warning."""
+    from fvkfem.theory.approximant import phi_coeff_approx
+
+    return float(phi_coeff_approx(tau_bar))
 
 
 def plate_deflection_estimate(load: float, nu: float, tension_term: float = 0.0,
