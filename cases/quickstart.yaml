@@ -12,8 +12,11 @@
 #   = 0.276 N/m = 3.8 T_pre; wrinkled zone L_I = 0.90 R .. L_O = 1.92 R, well inside
 #   R_out = 8 R; contact-line slope phi = 2.62 (gamma/Y)^(1/3) = 0.26 rad
 #   expected wrinkle number ~ 40 (design estimate at epsilon^-1 = 1e3; m ~ eps^(-1/4))
-# Continuation in bendability from epsilon^-1 = 100 (a 10x stiffer sheet) to the physical
-# value follows the wrinkled branch once the stability analysis detects the onset.
+# Continuation in bendability over two decades, from epsilon^-1 = 10 (a 100x stiffer sheet)
+# to the physical value: the axisymmetric branch is followed with the inertia of every
+# tangent checked; the first unstable step is rejected and halved until the onset is
+# bracketed to 0.02 decades, the branch is switched along the critical mode, and the
+# wrinkled branch is followed to the physical value.
 # sector: auto runs one wavelength of the critical mode of the axisymmetric state (1D
 # Fourier stability: m_c = 23 here) on a cyclic sector, ~25k DOFs instead of ~6e5 for the
 # full disc; the wrinkle number is then fixed to m_c (the summary says so). Measured: 82 s
@@ -41,7 +44,7 @@ discretization:
   sector: auto              # one wavelength of the critical mode (1D Fourier stability): cheap, m fixed to m_c
 continuation:
   parameter: bendability
-  start: 1.0e2
+  start: 1.0e1
 model:
   axisymmetric: false
   stability: true

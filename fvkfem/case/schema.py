@@ -172,10 +172,13 @@ class Continuation(Section):
     parameter: Literal["bendability", "pretension", "pressure"] = key(
         doc="bendability: epsilon^-1 = T_ref L^2 / B, B varied (gamma R^2 / B with "
             "drops, T_in R_in^2 / B for an annulus); pretension: the outer tension "
-            "(T_pre or T_edge); pressure: loads.pressure")
+            "(T_pre or T_edge); pressure: loads.pressure. pretension and pressure are "
+            "followed by pseudo-arclength (folds are passed and reported)")
     start: float = key(doc="initial value, in the parameter's unit (epsilon^-1: 1; "
                            "pretension: N/m; pressure: Pa)")
-    stop: Optional[float] = key(None, doc="final value; null = the case's physical value")
+    stop: Optional[float] = key(None, doc="final value; null = the case's physical value. "
+                                          "A pretension or pressure path is evaluated at "
+                                          "stop (the result is the state there)")
     spacing: Literal["auto", "log", "linear"] = key(
         "auto", doc="step spacing; auto = log for bendability, linear otherwise")
     initial_steps: int = key(10, doc="number of steps the first step size assumes "
@@ -219,7 +222,10 @@ class Case(Section):
     loads: Loads = key(Loads(), doc="uniform loads")
     discretization: Discretization = key(Discretization(), doc="elements and mesh")
     continuation: Optional[Continuation] = key(None, doc="optional parameter "
-                                                         "continuation")
+                                                         "continuation; every converged "
+                                                         "step is checkpointed (fvkfem run "
+                                                         "--resume continues an "
+                                                         "interrupted run)")
     model: Model = key(Model(), doc="model and analyses")
     output: Output = key(Output(), doc="outputs")
 

@@ -18,6 +18,7 @@ from pathlib import Path
 DEFAULT_OUT = Path("validation/benchmarks/bench.json")
 DEFAULT_OUT_ELEMENTS = Path("validation/benchmarks/elements.json")
 DEFAULT_OUT_ANCHOR = Path("validation/benchmarks/anchor.json")
+DEFAULT_OUT_PIPELINE = Path("validation/benchmarks/pipeline.json")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -37,6 +38,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="NGSolve anchor only: the best fvkfem element (Argyris) on the plate, "
                         "one level finer, and NGSolve, in one process")
     p.add_argument("--no-ngsolve", action="store_true", help="skip the NGSolve anchor")
+    p.add_argument("--pipeline", nargs="+", type=Path, default=None, metavar="CASE",
+                   help="whole-job benchmark: run each case (fresh subprocess) and report "
+                        "phase timings, Newton iterations per continuation step, DOFs, "
+                        "peak memory and, on sectors, the full-sheet estimate "
+                        f"(default out {DEFAULT_OUT_PIPELINE})")
+    p.add_argument("--refinement", type=float, default=None,
+                   help="with --pipeline: override discretization.refinement")
     p.add_argument("--out", type=Path, default=None,
                    help=f"JSON output (default {DEFAULT_OUT}, or {DEFAULT_OUT_ELEMENTS} with "
                         "--elements); the .md and .png go next to it")
@@ -51,7 +59,16 @@ def run(args) -> int:
     command = "fvkfem " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
         if sys.argv and sys.argv[0].endswith("fvkfem") else \
         "python -m fvkfem " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    if args.anchor:
+    if args.pipeline:
+        import tempfile
+
+        from fvkfem.bench import pipeline_bench
+        out = args.out or DEFAULT_OUT_PIPELINE
+        with tempfile.TemporaryDirectory(prefix="fvkfem_bench_") as tmp:
+            data = pipeline_bench.study([(c, args.refinement) for c in args.pipeline],
+                                        Path(tmp), log=_log)
+        paths = pipeline_bench.write_report(data, out, command)
+    elif args.anchor:
         from fvkfem.bench import elements
         out = args.out or DEFAULT_OUT_ANCHOR
         data = elements.study(elements=tuple(elements.PLATE_H_ANCHOR), drop_scene=False,

@@ -1,7 +1,8 @@
 """``fvkfem run CASE.yaml [--out DIR]``: validate, mesh, solve, analyse, write.
 
 Writes DIR/summary.json (contract keys, SI units, z up), fields.vtu (ParaView), pictures
-(PNG), profiles (.npz), run.log and, for continuation runs, checkpoints/.
+(PNG), profiles (.npz), run.log and, for continuation runs, checkpoints/ (one per
+converged step; ``--resume`` continues an interrupted run from the last one).
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--allow-coarse", action="store_true",
                    help="run even if the mesh is too coarse for the predicted wrinkles "
                         "(recorded in diagnostics; the wrinkle results are then untrustworthy)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted continuation from its last checkpoint in "
+                        "DIR/checkpoints (same case and mesh, else exit 2); without a "
+                        "checkpoint the run starts from the beginning")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     return p
 
@@ -32,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--refinement: got {args.refinement}; allowed: a number > 0",
                          path="--refinement", value=args.refinement, allowed="> 0")
     summary = run_case(args.case, args.out, verbose=not args.quiet,
-                       refinement=args.refinement, allow_coarse=args.allow_coarse)
+                       refinement=args.refinement, allow_coarse=args.allow_coarse,
+                       resume=args.resume)
     print(f"fvkfem: {summary['name']}: {summary['status']}, converged={summary['converged']}, "
           f"wall time {summary['wall_time_s']:.1f} s; summary in "
           f"{(args.out or Path('results') / summary['name']) / 'summary.json'}")

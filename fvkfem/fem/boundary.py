@@ -232,6 +232,41 @@ def periodic_relations(spaces, periodic):
             np.concatenate(co))
 
 
+def periodic_enriching_operator(spaces, periodic):
+    """The enriching operator E (Morley -> P2 companion) of a cyclic sector.
+
+    E sets the P2 value at an edge midpoint to the average of the adjacent elements'
+    Morley polynomials there (``spaces.enriching_operator``). On the sector mesh a
+    periodic side facet has one element, so E would take that element's value alone,
+    whereas on the full sheet the facet is interior and shared with the rotated image of
+    the element across the other side. For a rotation-invariant w that image's value
+    equals the partner element's value at the paired midpoint, so the full sheet's E is
+
+        (E w)[c_L] = (E w)[c_R] = ½ (p_{e_L}(mid f_L) + p_{e_R}(mid f_R)),
+
+    c_L, c_R the P2 midpoint DOFs of paired facets f_L, f_R. Without it the sector is not
+    the exact symmetric restriction of the full problem (measured: eigenvalues of a Lamé
+    annulus differ by 1e-3 relative from the full annulus on the replicated mesh).
+    Returns A E with A the row averaging of the paired midpoint DOFs.
+    """
+    import scipy.sparse as sp
+
+    E = spaces.E
+    cL = np.asarray(spaces.basis_c.facet_dofs[0, np.asarray(periodic.facets_left)], np.int64)
+    cR = np.asarray(spaces.basis_c.facet_dofs[0, np.asarray(periodic.facets_right)], np.int64)
+    n = E.shape[0]
+    keep = np.ones(n, dtype=bool)
+    keep[cL] = keep[cR] = False
+    idx = np.nonzero(keep)[0]
+    rows = np.concatenate([idx, cL, cL, cR, cR])
+    cols = np.concatenate([idx, cL, cR, cL, cR])
+    vals = np.concatenate([np.ones(idx.size), np.full(4 * cL.size, 0.5)])
+    A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+    out = (A @ E).tocsr()
+    out.eliminate_zeros()
+    return out
+
+
 def dirichlet_data(spaces, bc: BoundaryConditions, Y: float, nu: float,
                    periodic=None) -> DirichletData:
     bc.validate()

@@ -32,7 +32,8 @@ from skfem import asm
 from fvkfem.errors import InputError
 
 from . import forms
-from .boundary import BoundaryConditions, dirichlet_data, periodic_relations
+from .boundary import (BoundaryConditions, dirichlet_data, periodic_enriching_operator,
+                       periodic_relations)
 from .loads import EdgeTraction, LoadVector
 from .spaces import make_spaces
 
@@ -109,6 +110,12 @@ class FvKProblem:
         self.nu = float(nu)
         self.bc = bc if bc is not None else BoundaryConditions()
         self.spaces = make_spaces(mesh, element, u_degree, intorder)
+        if periodic is None:
+            periodic = getattr(mesh, "periodic", None)
+        if periodic is not None and self.spaces.elem_w_name == "morley":
+            # cyclic sector: the companion E w averages across the paired sides, as on the
+            # full sheet (boundary.periodic_enriching_operator); loads and fields use it
+            self.spaces.E = periodic_enriching_operator(self.spaces, periodic)
         self.mesh = mesh
         self.basis_u = self.spaces.basis_u
         self.basis_w = self.spaces.basis_w

@@ -48,6 +48,7 @@ class NewtonResult:
     backend: str = ""
     timings: dict = field(default_factory=dict)          # assembly / factor / solve / total
     inertia: tuple | None = None                         # of the last factorised tangent
+    zero_modes: int = 0      # negative pivots accepted as numerically zero eigenvalues
 
     @property
     def residual_norms(self) -> list[float]:
@@ -315,6 +316,13 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
             if inertia[1] <= offset:
                 return NewtonResult(x, True, it - 1, rn, history, solver.backend,
                                     _finish(tim, t_start), inertia)
+            nz = _zero_modes(K, M, inertia[1] - offset, kscale)
+            if nz:
+                # e.g. the rotation of a wrinkle pattern (a Goldstone mode of the broken
+                # rotational symmetry): an exact zero eigenvalue whose pivot may come out
+                # negative by round-off; the state is marginally, not truly, unstable
+                return NewtonResult(x, True, it - 1, rn, history, solver.backend,
+                                    _finish(tim, t_start), inertia, zero_modes=nz)
             x, e, moved = _escape_saddle(problem, x, e, K, M)
             if not moved:
                 raise ConvergenceError("minimize_energy: stuck at a saddle point",
@@ -345,13 +353,22 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
         tim["solve"] += time.perf_counter() - t0
         slope = float(r @ dx)
         t0 = time.perf_counter()
-        alpha, ok = 1.0, False
+        alpha, ok, rK = 1.0, False, None
+        e_noise = 1e-10 * max(abs(e), 1e-300)   # energy differences below this are round-off
         while alpha >= 2.0 ** -20:
             xt = x + alpha * dx
             et = problem.energy(xt)
             if np.isfinite(et) and et <= e + c1 * alpha * slope:
                 ok = True
                 break
+            if np.isfinite(et) and abs(et - e) <= e_noise and abs(alpha * slope) <= e_noise:
+                # the energy cannot resolve the step (close to a minimum, or along a very
+                # flat wrinkling direction): judge it by the residual instead
+                rK = problem.residual_and_tangent(xt)
+                if _norm(rK[0]) <= (1.0 - 1e-4 * alpha) * rn:
+                    ok = True
+                    break
+                rK = None
             alpha *= 0.5
         tim["line_search"] += time.perf_counter() - t0
         if not ok:
@@ -361,7 +378,7 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
             continue
         x, e = xt, et
         t0 = time.perf_counter()
-        r, K = problem.residual_and_tangent(x)
+        r, K = rK if rK is not None else problem.residual_and_tangent(x)
         tim["assembly"] += time.perf_counter() - t0
         rn = _norm(r)
         rec = {"iteration": it, "residual": rn, "energy": e, "shift": mu, "alpha": alpha,
@@ -376,6 +393,26 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
                            iterations=max_iter, residual=rn, history=history)
 
 
+def _zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3) -> int:
+    """n_neg if the n_neg lowest eigenvalues of K v = λ M v are numerically zero, i.e.
+    |λ_i| <= gap · λ_+ with λ_+ the next (positive) eigenvalue (symmetry modes), else 0."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    if n_neg <= 0 or n_neg > 4:
+        return 0
+    try:
+        vals = spla.eigsh(sp.csc_matrix(K), k=n_neg + 1, M=sp.csc_matrix(M),
+                          sigma=-1e-6 * kscale, which="LM", return_eigenvectors=False)
+    except Exception:   # pragma: no cover - eigsh failure: do not claim zero modes
+        return 0
+    vals = np.sort(vals)
+    lam_plus = vals[n_neg]
+    if lam_plus <= 0:
+        return 0
+    return n_neg if np.all(np.abs(vals[:n_neg]) <= gap * lam_plus) else 0
+
+
 def _escape_saddle(problem, x, e, K, M):
     """Step along the lowest-curvature eigenvector (K v = lambda M v, lambda < 0) with the
     largest energy decrease found by doubling the amplitude; returns (x, e, moved)."""
@@ -384,10 +421,24 @@ def _escape_saddle(problem, x, e, K, M):
     n = K.shape[0]
     scale = float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
                                                        1e-300)
+    # shift just below the lowest eigenvalue (bracketed by PARDISO's inertia): far shifts
+    # make shift-invert crawl when the negative eigenvalue is tiny (a pattern-rotation mode)
+    solver = LinearSolver("pardiso")
+    offset = int(getattr(problem, "inertia_offset", 0))
+    Kc, Mc = sp.csr_matrix(K), sp.csr_matrix(M)
+    sigma = -1e-9 * scale
+    for _ in range(40):
+        fac = solver.factorize(Kc - sigma * Mc)
+        if fac.inertia[1] <= offset:
+            break
+        sigma *= 8.0
+    else:
+        return x, e, False
+    OPinv = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
+    v0 = np.random.default_rng(12345).standard_normal(n)
     try:
-        vals, vecs = spla.eigsh(sp.csc_matrix(K), k=1, M=sp.csc_matrix(M), sigma=-1e-3 * scale,
-                                which="LM")
-    except Exception:   # pragma: no cover - eigsh failure
+        vals, vecs = spla.eigsh(Kc, k=1, M=Mc, sigma=sigma, which="LM", OPinv=OPinv, v0=v0)
+    except (spla.ArpackNoConvergence, spla.ArpackError):   # pragma: no cover
         return x, e, False
     v = vecs[:, 0]
     if vals[0] >= 0 or n == 0:

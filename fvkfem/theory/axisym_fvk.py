@@ -905,7 +905,8 @@ def _build_solution(p: AxisymFvKProblem, sc: _Scales, sysm: _System, res, iters:
                      f"(l*/R = {ell / p.drop.R:.3g})")
     if np.any(arr["N_tt"] < 0):
         diags.append("hoop stress is compressive somewhere: the axisymmetric state may be "
-                     "unstable to wrinkling (not checked here)")
+                     "unstable to wrinkling (this solver does not check; the per-m "
+                     "stability is fvkfem.theory.fourier_stability)")
 
     phi = phi_fit = None
     if p.drop is not None and math.isfinite(ell_in) and math.isfinite(ell_out):

@@ -302,8 +302,11 @@ def rigid_modes(state: AxisymmetricState, mesh: RadialMesh, m: int) -> np.ndarra
 
 def _inertia(A: sp.spmatrix) -> int:
     """Number of negative eigenvalues of symmetric banded A (unpivoted LU pivots)."""
-    lu = spla.splu(sp.csc_matrix(A), permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                   options={"SymmetricMode": True})
+    try:
+        lu = spla.splu(sp.csc_matrix(A), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+    except RuntimeError:   # "Factor is exactly singular": a zero pivot, inertia undecided
+        return -1
     d = lu.U.diagonal()
     if np.any(d == 0) or not np.all(np.isfinite(d)):
         return -1

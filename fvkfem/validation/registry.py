@@ -25,6 +25,15 @@ REGISTERED: tuple[str, ...] = (
     "theory_finite_size_roundtrip",
     "axisym_fvk_leading_order_limit",
     "drop_onset_fourier",
+    "fem_clamped_plate",
+    "fem_taut_drop_vs_1d",
+    "fem_lame_annulus",
+    "scene_economy",
+    "extreme_matrix",
+    "wrinkles_taut_stable",
+    "wrinkles_drop_sectors",
+    "wrinkles_annulus_tft",
+    "wrinkles_gamma_correction",
 )
 
 VALIDATION_DIR = Path(__file__).resolve().parents[2] / "validation"

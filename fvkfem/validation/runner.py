@@ -115,9 +115,16 @@ def write_report(results: list[tuple[ValidationCase, CheckResult]], quick: bool,
 def run_validation(quick: bool = False, names: list[str] | None = None,
                    root: Path = VALIDATION_DIR, report: Path | None = None,
                    progress: Callable[[str], None] = print) -> list[tuple[ValidationCase, CheckResult]]:
-    """Run the registered cases (quick ones only with ``quick``) and write the report."""
+    """Run the registered cases (quick ones only with ``quick``) and write the report.
+
+    ``report``: the report path (default ``root/REPORT.md``); its JSON twin and the
+    figures (``figures/`` next to the report) go beside it, so a report written elsewhere
+    (CI, tests) leaves the committed ``validation/`` untouched.
+    """
     t0 = time.perf_counter()
-    figdir = root / "figures"
+    report = Path(report) if report is not None else root / "REPORT.md"
+    report.parent.mkdir(parents=True, exist_ok=True)
+    figdir = report.parent / "figures"
     figdir.mkdir(exist_ok=True)
     results = []
     for name in names or REGISTERED:
@@ -130,7 +137,6 @@ def run_validation(quick: bool = False, names: list[str] | None = None,
                  f" {res.summary}")
         results.append((case, res))
     wall = time.perf_counter() - t0
-    report = report or root / "REPORT.md"
     write_report(results, quick, report, wall)
     write_json(report.with_suffix(".json"),
                {c.name: {"passed": r.passed, "summary": r.summary, "measured": r.measured,

@@ -89,6 +89,7 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
                         w_wet=p_wet.w * L, r_dry=p_dry.r * L, srr_dry=p_dry.sigma_rr * Y,
                         stt_dry=p_dry.sigma_tt * Y, w_dry=p_dry.w * L)
         exclude = [(R - 6 * ell, R + 6 * ell)]
+        out["hoop_stress"] = hoop_residual([p_wet, p_dry], ref, scene, (R - 6 * ell, R + 6 * ell))
     else:
         edges = np.linspace(max(r_in, 1e-3), R_out, 120)
         p_all = binned_profile(pf, None, edges)
@@ -97,6 +98,7 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
         out["T_I"] = out["T_O"] = None
         out["phi"] = None
         exclude = []
+        out["hoop_stress"] = hoop_residual([p_all], ref, scene, None)
     # wrinkles
     r_lo = max(r_in + 0.02, 0.5 * (ref.L_I or 0.5))
     room = R_out - math.hypot(*center)  # circles about an off-centre drop stay on the sheet
@@ -131,6 +133,49 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
     for d in diags:
         rec.diagnose(d)
     return out
+
+
+def hoop_residual(profiles, ref, scene, exclude: tuple[float, float] | None) -> dict | None:
+    """Angle-averaged hoop stress in the tension-field wrinkled zone, relative to T*.
+
+    Tension-field theory has ⟨σ_θθ⟩ = 0 for L_I < r < L_O (the reference zone of the
+    theory, ``ref.L_I``..``ref.L_O``); a finite-bendability state keeps a residual
+    compression of order B k² (k = m/r the wrinkle wavenumber). Reported over the bins
+    inside the zone, the bending layer ``exclude`` around the contact line left out:
+    ``mean`` = area-weighted mean of ⟨σ_θθ⟩/S, ``min`` = most compressive bin, with
+    S = ``scene.stress_scale`` (T* for a drop, the inner tension for an annulus). The 1D
+    axisymmetric state of the same scene (when known) gives the unwrinkled value.
+    """
+    if ref.L_I is None or ref.L_O is None or not scene.stress_scale:
+        return None
+    S = scene.stress_scale / scene.Y            # stress scale in the problem's units (Y)
+    lo, hi = ref.L_I, ref.L_O
+    r, s, a = [], [], []
+    for p in profiles:
+        r.append(p.r), s.append(p.sigma_tt), a.append(p.weight)
+    r, s, a = np.concatenate(r), np.concatenate(s), np.concatenate(a)
+    sel = (r > lo) & (r < hi)
+    if exclude is not None:
+        sel &= ~((r > exclude[0]) & (r < exclude[1]))
+    if sel.sum() < 3:
+        return None
+    res = {"zone": [lo * scene.length_scale, hi * scene.length_scale],
+           "mean_over_S": float(np.sum(s[sel] * a[sel]) / np.sum(a[sel]) / S),
+           "min_over_S": float(np.min(s[sel]) / S), "S": scene.stress_scale,
+           "definition": "angle-averaged sigma_tt over the TFT wrinkled zone L_I<r<L_O "
+                         "(contact-line bending layer R +- 6 l* excluded) / S"}
+    ax = getattr(ref, "axisym", None)
+    if ax is not None and getattr(ax, "r", None) is not None:
+        rr = np.asarray(ax.r) / scene.length_scale
+        sel1 = (rr > lo) & (rr < hi)
+        if exclude is not None:
+            sel1 &= ~((rr > exclude[0]) & (rr < exclude[1]))
+        if sel1.any():
+            ntt = np.asarray(ax.N_tt)[sel1] / scene.stress_scale
+            res["axisymmetric_min_over_S"] = float(np.min(ntt))
+            res["axisymmetric_mean_over_S"] = float(np.trapezoid(ntt * rr[sel1], rr[sel1]) /
+                                                    np.trapezoid(rr[sel1], rr[sel1]))
+    return res
 
 
 def _rel(a, b):

@@ -137,7 +137,13 @@ def mesh_spec(case: Case, scene: Scene, ref: Reference, *, refinement: float | N
     if lo and lo.get("T_I"):
         ell_star = math.sqrt(B / lo["T_I"]) / L
     N = WRINKLE_PREFACTOR * math.sqrt(1.0 / ell_bc) if ref.N_expected else None
-    if ref.critical_m:
+    m_sector = 360.0 / float(scene.sector) if isinstance(scene.sector, (int, float)) else None
+    if m_sector:
+        # an explicit sector admits m_s, 2 m_s, ...; the run follows m_s (the switch picks
+        # it): resolve max(design estimate, m_s), not the linear critical m of the full
+        # sheet (which grows like eps^-0.57 and would over-resolve far past onset)
+        N = max(N or 0.0, m_sector)
+    elif ref.critical_m:
         N = max(N or 0.0, float(ref.critical_m))
     center = tuple(scene.drops_nd[0].center) if scene.drops_nd else (0.0, 0.0)
     spec = default_spec(scene.outer_radius_nd, ell_bc, ref.L_I, ref.L_O, N,
