@@ -220,9 +220,15 @@ def _run_2d(case, scene, rec: RunRecord, ref, refinement, allow_coarse: bool = F
             res = paths.equilibrium(P, x, log=rec.log)
             x = res.x
             rec.update(newton_iterations=res.iterations)
-        if param != "bendability" and scene.needs_stability and ref.L_I is not None:
-            r_lo = max(0.8 * ref.L_I, 1.02 * (scene.inner_radius_nd or 0.0))
-            r_hi = min(ref.L_O, 0.95 * scene.outer_radius_nd)
+        if param != "bendability" and scene.needs_stability:
+            # label the modes on circles through the predicted wrinkled zone, or (no zone
+            # predicted: a taut sheet, asked to be checked) around the drop / inner edge
+            r_in = scene.inner_radius_nd or 0.0
+            zone_lo = ref.L_I if ref.L_I is not None else max(1.0, r_in)
+            zone_hi = ref.L_O if ref.L_O is not None else 2.0 * max(1.0, r_in)
+            room = scene.outer_radius_nd - float(np.hypot(*center))  # circles stay on the sheet
+            r_hi = min(zone_hi, 0.95 * room)
+            r_lo = min(max(0.8 * zone_lo, 1.02 * r_in), 0.8 * r_hi)
             st = paths.stability(P, x, center=center, radii=np.linspace(r_lo, max(r_hi, 1.01 * r_lo), 5),
                                  preferred_m=_sector_m(sector))
             rec.update(stability=st.to_dict())

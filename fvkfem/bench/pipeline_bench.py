@@ -66,7 +66,10 @@ def describe(run: dict[str, Any]) -> dict[str, Any]:
            "branch_switch_iterations": [p["iterations"] for p in path
                                         if p.get("method") == "branch-switch"],
            "eps_range": [path[0]["eps_inv"], path[-1]["eps_inv"]] if path else None,
-           "N": (s.get("wrinkles") or {}).get("number")}
+           "N": (s.get("wrinkles") or {}).get("number"),
+           # the physics of the run, so a benchmark row is also a result
+           "wrinkles": s.get("wrinkles"), "errors": s.get("errors"),
+           "hoop_stress": s.get("hoop_stress")}
     if sector and dofs:
         n_full = dofs * copies
         solve = (s.get("timings_s") or {}).get("solve") or 0.0

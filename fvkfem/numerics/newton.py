@@ -271,7 +271,8 @@ def solve_with_load_stepping(problem, x0: np.ndarray, *, param: str = "load_fact
 def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float = 1e-13,
                     max_iter: int = 200, metric=None, shift0: float | None = None,
                     c1: float = 1e-4, linear_solver: LinearSolver | None = None,
-                    callback: Callable[[int, dict], None] | None = None) -> NewtonResult:
+                    callback: Callable[[int, dict], None] | None = None,
+                    stall_window: int = 25) -> NewtonResult:
     """Shifted (Levenberg-Marquardt) Newton that descends the energy to a local *minimum*.
 
     Each step factorises K + mu M (M: ``metric``, default ``problem.mass_matrix()``) with
@@ -348,6 +349,15 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
         if rn <= tol and mu == 0.0:
             return NewtonResult(x, True, it - 1, rn, history, solver.backend,
                                 _finish(tim, t_start), inertia)
+        if mu == 0.0 and _stagnated(history, e, tol, window=stall_window):
+            # K positive definite, the residual has not fallen for ``stall_window`` steps
+            # and the energy no longer changes: the floating-point floor of this problem
+            # lies above ``tol`` (seen: a wrinkle pattern sliding along its near-zero
+            # rotation mode); accept, and say so in the history
+            history.append({"iteration": it, "residual": rn, "energy": e,
+                            "mode": "stagnated (round-off floor above tol)"})
+            return NewtonResult(x, True, it - 1, rn, history, solver.backend,
+                                _finish(tim, t_start), inertia)
         t0 = time.perf_counter()
         dx = -fac.solve(r)
         tim["solve"] += time.perf_counter() - t0
@@ -391,6 +401,20 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
     raise ConvergenceError(f"minimize_energy: no stable equilibrium after {max_iter} steps "
                            f"(|R| = {rn:.3e}, tol {tol:.3e}, shift {mu:.2e})",
                            iterations=max_iter, residual=rn, history=history)
+
+
+def _stagnated(history: list[dict], e: float, tol: float, *, window: int) -> bool:
+    """No progress for ``window`` steps: the best residual of the last ``window`` steps is
+    no better than half the best before them, all are within 100·tol, and the energy
+    changed by less than 1e-8 relative over the window (far below any energy difference
+    a study compares: wrinkling gains are 1e-4..1e-2 of E)."""
+    res = [h["residual"] for h in history if "residual" in h]
+    ens = [h["energy"] for h in history if "energy" in h]
+    if len(res) < 2 * window:
+        return False
+    recent, before = res[-window:], res[:-window]
+    return (min(recent) >= 0.5 * min(before) and max(recent) <= 100.0 * tol
+            and abs(ens[-1] - ens[-window]) <= 1e-8 * max(abs(e), 1e-300))
 
 
 def _zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3) -> int:

@@ -108,7 +108,10 @@ def mode_wavenumber(problem, v: np.ndarray, center: Sequence[float], radii: Sequ
     from fvkfem.workflow.analyse import sampler
 
     fv, f0 = sampler(problem, v), sampler(problem, 0 * v)
-    spec = azimuthal_spectrum(lambda p: fv(p) - f0(p), center, np.asarray(radii), n_theta)
+    try:
+        spec = azimuthal_spectrum(lambda p: fv(p) - f0(p), center, np.asarray(radii), n_theta)
+    except ValueError:   # a labelling circle leaves the sheet: the mode stays unlabelled
+        return -1, 0.0
     power = (spec.amplitudes**2).sum(axis=0)
     m = int(np.argmax(power))
     return m, float(power[m] / max(power.sum(), 1e-300))
@@ -438,6 +441,11 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
             try:
                 res = newton(problem, xg)
                 method = "newton"
+                if monitor_stability and getattr(res, "inertia", None) is None:
+                    # converged without factorising (0 iterations: e.g. the flat Lamé
+                    # state of an annulus does not depend on D): the inertia is still due
+                    fac = LinearSolver("auto").factorize(problem.tangent(res.x).tocsr())
+                    res.inertia = fac.inertia
             except ConvergenceError as exc:
                 # near an instability the primary branch's Newton stalls: descend the
                 # energy instead; it stops only at a stable state (reported as an event)

@@ -147,6 +147,12 @@ def run_case(case: dict, folder: Path, *, allow_coarse: bool = False,
     out = folder / case["name"]
     key = hashlib.sha256((path.read_text() + __version__ + str(allow_coarse)).encode()).hexdigest()
     stamp = out / "study_key.txt"
+    log_file = out / "run.log"
+    # another process is running this very case (its log is fresh, no stamp yet): wait
+    # for it and reuse its result instead of racing it in the same folder
+    while reuse and not stamp.is_file() and log_file.is_file() and \
+            time.time() - log_file.stat().st_mtime < 900:
+        time.sleep(15)
     if reuse and stamp.is_file() and stamp.read_text() == key and (out / "summary.json").is_file():
         summary = json.loads((out / "summary.json").read_text())
         if summary.get("status") in ("ok", "failed"):

@@ -59,3 +59,19 @@ def test_escape_from_exact_saddle():
     assert res.inertia[1] == 0
     assert P.energy(res.x) < P.energy(flat.x)
     assert np.abs(P.split(res.x)[1]).max() > 1e-3
+
+
+def test_stagnation_criterion_needs_no_progress_and_flat_energy():
+    """A residual hovering above tol with an energy frozen to 1e-8 is accepted as the
+    floating-point floor; a residual still falling, or an energy still moving, is not."""
+    from fvkfem.numerics.newton import _stagnated
+
+    tol, e = 1e-11, -7.0e-7
+    flat = [{"residual": 3e-10 * (1 + 0.5 * (i % 3)), "energy": e} for i in range(60)]
+    assert _stagnated(flat, e, tol, window=25)
+    falling = [{"residual": 1e-6 * 0.7**i, "energy": e} for i in range(60)]
+    assert not _stagnated(falling, e, tol, window=25)
+    moving = [{"residual": 3e-10, "energy": e * (1 + 1e-6 * i)} for i in range(60)]
+    assert not _stagnated(moving, e, tol, window=25)
+    far = [{"residual": 1e-6, "energy": e} for i in range(60)]   # 1e5 x tol: not a floor
+    assert not _stagnated(far, e, tol, window=25)

@@ -13,7 +13,7 @@ params:
   t_in: 1.0e-3
   tau: 5.0
   R_out: 8.0
-  bendabilities: [1.0e+3, 1.0e+4, 1.0e+5]
+  bendabilities: [1.0e+3, 1.0e+4]   # 1e5 on a sector: see validation/benchmarks/pipeline_reach*.md
   bendabilities_quick: [1.0e+3, 1.0e+4]
   m0_prefactor: 3.0
   # the preferred m is bracketed at the first bendability; the others run m ~ eps^-1/4 from it
