@@ -34,6 +34,20 @@ R_DROP = 1.0e-3       # m
 Y_SHEET = 72.6        # N/m
 
 
+def _run_sections(sector, refinement: float, continuation: dict | None,
+                  stability: bool) -> dict[str, Any]:
+    """The case sections every study run shares (Morley, no fields or pictures)."""
+    out: dict[str, Any] = {
+        "loads": {"pressure": 0.0},
+        "discretization": {"element": "morley", "refinement": refinement, "sector": sector},
+        "model": {"axisymmetric": False, "stability": stability},
+        "output": {"fields": False, "pictures": False},
+    }
+    if continuation:
+        out["continuation"] = continuation
+    return out
+
+
 @dataclass(frozen=True)
 class DropGroups:
     """A single centred drop on a clamped, pre-tensioned disc, by its groups.
@@ -69,14 +83,8 @@ class DropGroups:
                        "contact_angle": self.theta_deg}],
             "boundary": {"outer": {"type": "clamped", "pretension": p["T_pre"]},
                          "slope": "free"},
-            "loads": {"pressure": 0.0},
-            "discretization": {"element": "morley", "refinement": refinement,
-                               "sector": sector},
-            "model": {"axisymmetric": False, "stability": stability},
-            "output": {"fields": False, "pictures": False},
+            **_run_sections(sector, refinement, continuation, stability),
         }
-        if continuation:
-            c["continuation"] = continuation
         return c
 
 
@@ -111,14 +119,8 @@ class AnnulusGroups:
             "drops": [],
             "boundary": {"outer": {"type": "load", "tension": p["T_out"]},
                          "inner": {"type": "load", "tension": p["T_in"]}, "slope": "free"},
-            "loads": {"pressure": 0.0},
-            "discretization": {"element": "morley", "refinement": refinement,
-                               "sector": sector},
-            "model": {"axisymmetric": False, "stability": stability},
-            "output": {"fields": False, "pictures": False},
+            **_run_sections(sector, refinement, continuation, stability),
         }
-        if continuation:
-            c["continuation"] = continuation
         return c
 
 
