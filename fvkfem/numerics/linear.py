@@ -209,5 +209,24 @@ class _Timed:
         return x
 
 
+def shift_below_spectrum(solver: LinearSolver, K: sp.spmatrix, M: sp.spmatrix, *,
+                         start: float, offset: int = 0, growth: float = 8.0,
+                         max_tries: int = 40) -> tuple[float, Factorization]:
+    """σ below the lowest eigenvalue of K v = λ M v, by Sylvester's law of inertia.
+
+    σ = start·growth^k (start < 0), the first for which K − σM has no more than
+    ``offset`` negative pivots (known zero modes); returns σ and that factorisation.
+    Needs a backend with inertia (PARDISO). NumericalError after ``max_tries``.
+    """
+    sigma = start
+    for _ in range(max_tries):
+        fac = solver.factorize((K - sigma * M).tocsr())
+        if fac.inertia[1] <= offset:
+            return sigma, fac
+        sigma *= growth
+    raise NumericalError("could not bracket the lowest eigenvalue of the tangent",
+                         sigma=sigma, tries=max_tries)
+
+
 def default_solver() -> LinearSolver:
     return LinearSolver("auto")

@@ -35,7 +35,7 @@ import numpy as np
 
 from fvkfem.errors import ConvergenceError, NumericalError
 
-from .linear import LinearSolver
+from .linear import LinearSolver, shift_below_spectrum
 
 
 @dataclass
@@ -447,16 +447,12 @@ def _escape_saddle(problem, x, e, K, M):
                                                        1e-300)
     # shift just below the lowest eigenvalue (bracketed by PARDISO's inertia): far shifts
     # make shift-invert crawl when the negative eigenvalue is tiny (a pattern-rotation mode)
-    solver = LinearSolver("pardiso")
     offset = int(getattr(problem, "inertia_offset", 0))
     Kc, Mc = sp.csr_matrix(K), sp.csr_matrix(M)
-    sigma = -1e-9 * scale
-    for _ in range(40):
-        fac = solver.factorize(Kc - sigma * Mc)
-        if fac.inertia[1] <= offset:
-            break
-        sigma *= 8.0
-    else:
+    try:
+        sigma, fac = shift_below_spectrum(LinearSolver("pardiso"), Kc, Mc,
+                                          start=-1e-9 * scale, offset=offset)
+    except NumericalError:
         return x, e, False
     OPinv = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
     v0 = np.random.default_rng(12345).standard_normal(n)

@@ -205,7 +205,6 @@ def check_wrinkles_annulus_tft(case, quick: bool, figdir: Path) -> CheckResult:
     e = np.array([r["eps_inv"] for r in rows])
     errL = np.array([r["err_L_tension_field"] for r in rows], float)
     hoop = np.array([r["hoop_mean"] for r in rows], float)
-    k_N = float("nan")
     passed = bool(abs(errL[-1]) <= tol and np.all(np.diff(np.abs(hoop)) < 0))
     from fvkfem.theory.closed_forms import lame_tension_field
 

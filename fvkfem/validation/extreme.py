@@ -469,6 +469,14 @@ def _rel(a, b):
     return abs(a - b) / abs(b)
 
 
+def _diagnosed(err: dict, side: str, bugs: list[str]) -> tuple[str, str]:
+    """(class, result text) of a run that stopped; an untyped exception is a bug."""
+    if err.get("bug"):
+        bugs.append(f"{side}: untyped exception {err['class']}: {err['message']}")
+    cls, text = _error_text(err)
+    return cls, f"diagnosed ({cls}): {text}"
+
+
 def _error_text(err: dict) -> tuple[str, str]:
     """(class, one-line message); temporary paths shortened to the file name."""
     import re
@@ -498,10 +506,7 @@ def classify(row: dict[str, Any], *, tol_2d: float = 5e-3, c_lo: float = 3.0) ->
     if one.get("run"):
         err = one.get("error")
         if err is not None:
-            if err.get("bug"):
-                bugs.append(f"1D: untyped exception {err['class']}: {err['message']}")
-            res["class_1d"], text = _error_text(err)
-            res["result_1d"] = f"diagnosed ({res['class_1d']}): {text}"
+            res["class_1d"], res["result_1d"] = _diagnosed(err, "1D", bugs)
         else:
             vals = (s1.get("T_I"), s1.get("T_O"), s1.get("center_deflection"))
             if not _finite(*vals) or any(v is None for v in vals) or not s1.get("converged"):
@@ -535,10 +540,7 @@ def classify(row: dict[str, Any], *, tol_2d: float = 5e-3, c_lo: float = 3.0) ->
     elif two.get("run"):
         err = two.get("error")
         if err is not None:
-            if err.get("bug"):
-                bugs.append(f"2D: untyped exception {err['class']}: {err['message']}")
-            res["class_2d"], text = _error_text(err)
-            res["result_2d"] = f"diagnosed ({res['class_2d']}): {text}"
+            res["class_2d"], res["result_2d"] = _diagnosed(err, "2D", bugs)
         else:
             vals = (s2.get("T_I"), s2.get("T_O"), s2.get("center_deflection"))
             if not _finite(*vals) or any(v is None for v in vals) or not s2.get("converged"):

@@ -26,12 +26,11 @@ from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from fvkfem.analysis.wrinkles import analyse_wrinkles, azimuthal_spectrum
 from fvkfem.errors import ConvergenceError, NumericalError
-from fvkfem.numerics.linear import LinearSolver
+from fvkfem.numerics.linear import LinearSolver, shift_below_spectrum
 from fvkfem.numerics.newton import minimize_energy, newton, solve_with_load_stepping
 
 
@@ -135,17 +134,10 @@ def stability(problem, x: np.ndarray, *, k: int = 6, center=(0.0, 0.0),
     perturbed = int(fac.info.get("perturbed_pivots", 0))
     if fac.inertia is None:  # no inertia available: a small negative shift
         n_neg, sigma = -1, -1e-8 * scale
-    else:
+        op = LinearSolver("auto").factorize((K - sigma * M).tocsr())
+    else:   # the bracketing's last factorisation is the shift-invert operator
         n_neg = fac.inertia[1] - offset
-        sigma = -1e-9 * scale
-        tries = 0
-        while (solver.factorize(K - sigma * M).inertia[1] - offset) > 0:
-            sigma *= 8.0
-            tries += 1
-            if tries > 40:
-                raise NumericalError("could not bracket the lowest eigenvalue of the tangent")
-    op_solver = LinearSolver("auto")
-    op = op_solver.factorize((K - sigma * M).tocsr())
+        sigma, op = shift_below_spectrum(solver, K, M, start=-1e-9 * scale, offset=offset)
     OPinv = spla.LinearOperator(K.shape, matvec=op.solve, dtype=float)
     k_all = max(k, (n_neg if n_neg > 0 else 0) + 2)
     kk = min(k_all, max(k, max_modes))
