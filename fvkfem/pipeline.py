@@ -315,11 +315,35 @@ def _solve_bendability(P, scene, ref, rec, ckpt, center, sector, D0, eps_end, pa
         preferred_m=_sector_m(sector))
     steps = list(ckpt.steps)
     events = ckpt.prior_events + _clean(new_events)
+    if any(e.get("event") == "onset" for e in events) and not any(
+            e.get("event") == "energy gain" for e in events):
+        events.append(_energy_gain(P, x, scene, ref, rec, eps_end, paths))
     iters = [s["iterations"] for s in steps]
     rec.update(newton_iterations=int(np.sum(iters)),
                newton_iterations_per_step=float(np.mean(iters)),
                path=steps, events=events)
     return x, [paths.PathStep(**d) for d in steps]
+
+
+def _energy_gain(P, x, scene, ref, rec, eps_end: float, paths) -> dict:
+    """The wrinkling energy gain at the end of a path: E(wrinkled) − E(axisymmetric).
+
+    The axisymmetric state at ε⁻¹ = ``eps_end`` is solved on the same mesh (Newton from
+    the 1D solution at that bendability), so the difference removes the discretisation
+    error common to both states, as at the branch switch.
+    """
+    from fvkfem.analysis.axisymmetric import axisym_problem
+    from fvkfem.theory.axisym_fvk import solve_axisym_fvk
+
+    B_end = P.D * scene.Y * scene.length_scale**2
+    x_ax = _initial_state(P, scene, ref, rec, axisym=lambda: solve_axisym_fvk(
+        axisym_problem(scene, bending_modulus=B_end)))
+    res = paths.equilibrium(P, x_ax, log=rec.log)
+    e_ax, e_w = float(P.energy(res.x)), float(P.energy(x))
+    rec.log(f"energy gain of wrinkling at eps^-1 = {eps_end:.4g}: "
+            f"{e_w - e_ax:.6e} ({(e_w - e_ax) / abs(e_ax):+.3e} relative)")
+    return {"event": "energy gain", "eps_inv": float(eps_end), "energy_axisymmetric": e_ax,
+            "energy_wrinkled": e_w, "axisymmetric_newton_iterations": res.iterations}
 
 
 def _load_parameter(scene: Scene, param: str) -> tuple[str, float, str]:

@@ -172,7 +172,8 @@ def newton(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float = 1e-13,
         history.append(rec)
         if callback:
             callback(it, rec)
-        if rn <= tol or (step <= stol * (1.0 + _norm(x)) and rn <= 1e3 * tol):
+        if rn <= tol or (step <= stol * (1.0 + _norm(x)) and rn <= 1e3 * tol) or \
+                _newton_floor(history, tol):
             return NewtonResult(x, True, it, rn, history, solver.backend,
                                 _finish(tim, t_start), inertia)
         t0 = time.perf_counter()
@@ -182,6 +183,21 @@ def newton(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float = 1e-13,
     raise ConvergenceError(f"Newton did not converge in {max_iter} iterations "
                            f"(|R| = {rn:.3e}, tol {tol:.3e})", iterations=max_iter, residual=rn,
                            history=history)
+
+
+def _newton_floor(history: list[dict], tol: float, window: int = 4) -> bool:
+    """The residual has reached its round-off floor just above ``tol``: within 100·tol for
+    the last ``window`` iterations and not halved over them (a near-singular tangent, e.g.
+    the pattern-rotation mode of a wrinkled state, keeps Newton from the last digits).
+    The accepted record is marked ``"floor": True``."""
+    res = [h["residual"] for h in history]
+    if len(res) < window + 1:
+        return False
+    recent = res[-window:]
+    if max(recent) <= 100.0 * tol and min(recent) > 0.5 * res[-window - 1]:
+        history[-1]["floor"] = True
+        return True
+    return False
 
 
 def _finish(tim, t_start):
@@ -317,7 +333,7 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
             if inertia[1] <= offset:
                 return NewtonResult(x, True, it - 1, rn, history, solver.backend,
                                     _finish(tim, t_start), inertia)
-            nz = _zero_modes(K, M, inertia[1] - offset, kscale)
+            nz = zero_modes(K, M, inertia[1] - offset, kscale, offset=offset)
             if nz:
                 # e.g. the rotation of a wrinkle pattern (a Goldstone mode of the broken
                 # rotational symmetry): an exact zero eigenvalue whose pivot may come out
@@ -417,7 +433,7 @@ def _stagnated(history: list[dict], e: float, tol: float, *, window: int) -> boo
             and abs(ens[-1] - ens[-window]) <= 1e-8 * max(abs(e), 1e-300))
 
 
-def _zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3) -> int:
+def zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3, offset: int = 0) -> int:
     """n_neg if the n_neg lowest eigenvalues of K v = λ M v are numerically zero, i.e.
     |λ_i| <= gap · λ_+ with λ_+ the next (positive) eigenvalue (symmetry modes), else 0."""
     import scipy.sparse as sp
@@ -425,9 +441,16 @@ def _zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3) -> int:
 
     if n_neg <= 0 or n_neg > 4:
         return 0
+    # shift-invert about a σ just below the spectrum, PARDISO factorisation (as the saddle
+    # escape): SuperLU at a fixed far shift crawls on 1e5 DOFs with near-zero eigenvalues
+    Kc, Mc = sp.csr_matrix(K), sp.csr_matrix(M)
     try:
-        vals = spla.eigsh(sp.csc_matrix(K), k=n_neg + 1, M=sp.csc_matrix(M),
-                          sigma=-1e-6 * kscale, which="LM", return_eigenvectors=False)
+        sigma, fac = shift_below_spectrum(LinearSolver("pardiso"), Kc, Mc,
+                                          start=-1e-9 * kscale, offset=offset)
+        OPinv = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
+        v0 = np.random.default_rng(12345).standard_normal(K.shape[0])
+        vals = spla.eigsh(Kc, k=n_neg + 1, M=Mc, sigma=sigma, which="LM", OPinv=OPinv,
+                          v0=v0, return_eigenvectors=False)
     except Exception:   # pragma: no cover - eigsh failure: do not claim zero modes
         return 0
     vals = np.sort(vals)

@@ -46,13 +46,17 @@ def _workdir(case) -> Path:
 
 
 def preferred_series(groups_of_eps, eps_values, m0_of_eps, folder: Path, *,
-                     refinement: float, log=print) -> list[dict[str, Any]]:
-    """At each ε⁻¹: bracket the preferred m on sectors; the row of the best m, plus N*."""
+                     refinement: float, path_from=lambda e: None,
+                     log=print) -> list[dict[str, Any]]:
+    """At each ε⁻¹: bracket the preferred m on sectors; the row of the best m, plus N*.
+
+    ``path_from(ε⁻¹)``: None (one solve at ε⁻¹) or the ε⁻¹ a continuation on each sector
+    starts from (:func:`~fvkfem.workflow.sector_study.m_scan`)."""
     out = []
     for e in eps_values:
         log(f"eps^-1 = {e:g}: bracketing the preferred wrinkle number from m0 = {m0_of_eps(e)}")
         br = ss.bracket_preferred_m(groups_of_eps(e), m0_of_eps(e), folder,
-                                    refinement=refinement, log=log)
+                                    refinement=refinement, path_from=path_from(e), log=log)
         best = next(r for r in br["rows"] if r["m"] == br["m_best"])
         out.append({**best, "eps_inv": float(e), "m_best": br["m_best"], "N_star": br["N_star"],
                     "scan": [{"m": r["m"], "dE_full": r["dE_full"], "N": r["N"],
@@ -70,10 +74,13 @@ def check_wrinkles_drop_sectors(case, quick: bool, figdir: Path) -> CheckResult:
     c0 = float(_p(case, "m0_prefactor", 5.0))
     refinement = float(_p(case, "refinement_quick" if quick else "refinement", 1.0))
     win = _p(case, "exponent_window", [0.15, 0.35])
+    # far past the onset a single solve descends slowly: those points are continued
+    p_from, p_min = _p(case, "path_from", None), float(_p(case, "path_from_min", math.inf))
     folder = _workdir(case)
     rows = preferred_series(lambda e: ss.DropGroups(g, tau, e),
                             eps, lambda e: max(4, round(c0 * e**0.25)), folder,
-                            refinement=refinement)
+                            refinement=refinement,
+                            path_from=lambda e: float(p_from) if p_from and e >= p_min else None)
     e = np.array([r["eps_inv"] for r in rows])
     N = np.array([r["N_star"] or r["m_best"] for r in rows], float)
     hoop = np.array([r["hoop_mean"] for r in rows], float)
@@ -82,7 +89,7 @@ def check_wrinkles_drop_sectors(case, quick: bool, figdir: Path) -> CheckResult:
     k_h, c_h = ss.loglog_slope(e, hoop) if np.all(hoop < 0) else (float("nan"), 0.0)
     fits = {"N_exponent": k_N, "N_prefactor": math.exp(c_N),
             "hoop_exponent": k_h, "hoop_prefactor": math.exp(c_h)}
-    for key in ("err_T_I", "err_L_I", "err_L_O"):
+    for key in ("err_T_I", "err_L_I", "err_L_O", "err_L_stress"):
         v = np.array([abs(r[key]) if r[key] is not None else np.nan for r in rows])
         if np.all(np.isfinite(v)) and np.all(v > 0):
             fits[f"{key}_exponent"] = ss.loglog_slope(e, v)[0]
@@ -94,7 +101,8 @@ def check_wrinkles_drop_sectors(case, quick: bool, figdir: Path) -> CheckResult:
               "sectors tried": ",".join(str(s["m"]) for s in r["scan"]),
               "hoop mean/T*": r["hoop_mean"], "axisym hoop mean/T*": r["hoop_axisym_mean"],
               "hoop min/T*": r["hoop_min"], "T_I err": r["err_T_I"], "L_I err": r["err_L_I"],
-              "L_O err": r["err_L_O"], "A N / R": (r["amplitude"] or 0) * (r["N"] or 0) / 1e-3,
+              "L_O err (A >= 0.1 max)": r["err_L_O"], "L_O err (stress, Lame fit)": r["err_L_stress"],
+              "A N / R": (r["amplitude"] or 0) * (r["N"] or 0) / 1e-3,
               "DOFs": r["dofs"], "wall s (scan)": sum(s["wall_s"] or 0 for s in r["scan"])}
              for r in rows]
     summary = (f"gamma/Y = {g:g}, tau_bar = {tau:g}: preferred N = "
@@ -127,7 +135,9 @@ def _plot_drop(rows, fits, figdir: Path, name: str, g: float, tau: float) -> Pat
     ax[1].legend(fontsize=7)
     ax[2].loglog(e, [abs(r["hoop_mean"]) for r in rows], "o-", label=r"|mean $\sigma_{\theta\theta}$|/T* wrinkled")
     ax[2].loglog(e, [abs(r["hoop_axisym_mean"]) for r in rows], "s--", label="axisymmetric")
-    for key, lab in (("err_T_I", "|T_I err|"), ("err_L_I", "|L_I err|"), ("err_L_O", "|L_O err|")):
+    for key, lab in (("err_T_I", "|T_I err|"), ("err_L_I", "|L_I err| (amplitude)"),
+                     ("err_L_O", "|L_O err| (amplitude)"),
+                     ("err_L_stress", "|L_O err| (stress)")):
         v = [abs(r[key]) if r[key] else np.nan for r in rows]
         ax[2].loglog(e, v, ".:", label=lab)
     ax[2].set_xlabel(r"$\epsilon^{-1}$")
@@ -196,32 +206,104 @@ def check_wrinkles_annulus_tft(case, quick: bool, figdir: Path) -> CheckResult:
     rows = preferred_series(groups, eps[:1], lambda e: max(4, round(c0 * e**0.25)), folder,
                             refinement=refinement)
     m_ref = rows[0]["N_star"] or rows[0]["m_best"]
+    p_from, p_min = _p(case, "path_from", None), float(_p(case, "path_from_min", math.inf))
     for e in eps[1:]:
         m = max(4, round(m_ref * (e / eps[0]) ** 0.25))
-        r = ss.m_scan(groups(e), [m], folder, refinement=refinement)[0]
+        r = ss.m_scan(groups(e), [m], folder, refinement=refinement,
+                      path_from=float(p_from) if p_from and e >= p_min else None)[0]
         rows.append({**r, "eps_inv": float(e), "m_best": None, "N_star": None,
                      "scan": [{"m": m, "dE_full": r["dE_full"], "N": r["N"],
                                "dofs": r["dofs"], "wall_s": r["wall_s"]}]})
     e = np.array([r["eps_inv"] for r in rows])
-    errL = np.array([r["err_L_tension_field"] for r in rows], float)
+    errL = np.array([_nan(r["err_L_stress"]) for r in rows], float)
     hoop = np.array([r["hoop_mean"] for r in rows], float)
-    passed = bool(abs(errL[-1]) <= tol and np.all(np.diff(np.abs(hoop)) < 0))
+    passed = bool(abs(errL[-1]) <= tol and np.all(np.diff(np.abs(errL)) < 0)
+                  and np.all(np.diff(np.abs(hoop)) < 0))
+    from fvkfem.analysis.tension_field import CRITERION
     from fvkfem.theory.closed_forms import lame_tension_field
 
     L_tf = lame_tension_field(tau, 1.0, 1.0, rho).L
     table = [{"eps^-1": r["eps_inv"], "sector m": r["m"], "N*": r["N_star"],
-              "N measured": r["N"],
-              "L/R_in": (r["L_O"] or float("nan")) / 1e-3, "L TFT/R_in": L_tf,
-              "L err": r["err_L_tension_field"], "hoop mean/T_in": r["hoop_mean"],
-              "axisym hoop mean/T_in": r["hoop_axisym_mean"], "DOFs": r["dofs"],
-              "wall s (scan)": sum(s["wall_s"] or 0 for s in r["scan"])} for r in rows]
-    summary = (f"annulus T_in/T_out = {tau:g}, R_out = {rho:g} R_in: wrinkled extent error vs "
-               f"TFT (L = {L_tf:.4f} R_in) {', '.join(f'{v:+.3f}' for v in errL)} at eps^-1 = "
-               f"{', '.join(f'{x:g}' for x in e)} (|err| <= {tol:g} required at the largest); "
-               f"hoop mean/T_in {', '.join(f'{h:.4f}' for h in hoop)}; preferred m at "
-               f"eps^-1 = {eps[0]:g}: {m_ref:.3g} (sector scan), then m ~ eps^-1/4")
-    return CheckResult(passed, summary, tables=[("Annulus: extent and hoop stress", table)],
+              "N measured": r["N"], "L TFT/R_in": L_tf,
+              "L stress (Lame fit)/R_in": _nan(r["L_O_stress"]) / 1e-3,
+              "L err (Lame fit)": r["err_L_stress"], "fit misfit": r["stress_fit_misfit"],
+              "L err (hoop crossing)": r["err_L_crossing"],
+              "L err (A >= 0.1 max)": r["err_L_tension_field"],
+              "hoop mean/T_out": r["hoop_mean"], "axisym hoop mean/T_out": r["hoop_axisym_mean"],
+              "DOFs": r["dofs"], "wall s (scan)": sum(s["wall_s"] or 0 for s in r["scan"])}
+             for r in rows]
+    summary = (f"annulus T_in/T_out = {tau:g}, R_out = {rho:g} R_in: wrinkled extent (stress, "
+               f"outer Lame fit) error vs TFT (L = {L_tf:.4f} R_in) "
+               f"{', '.join(f'{v:+.4f}' for v in errL)} at eps^-1 = "
+               f"{', '.join(f'{x:g}' for x in e)} (|err| <= {tol:g} required at the largest, "
+               f"falling); hoop-crossing error "
+               f"{', '.join(f'{_nan(c):+.3f}' for c in (r['err_L_crossing'] for r in rows))}; "
+               f"hoop mean/T_out "
+               f"{', '.join(f'{h:.4f}' for h in hoop)}; preferred m at eps^-1 = {eps[0]:g}: "
+               f"{m_ref:.3g} (sector scan), then m ~ eps^-1/4")
+    return CheckResult(passed, summary,
+                       tables=[("Annulus: extent and hoop stress", table),
+                               ("Extent criterion", [{"criterion": CRITERION}])],
                        measured={"rows": rows})
+
+
+def _nan(v) -> float:
+    return float("nan") if v is None else float(v)
+
+
+# --------------------------------------------------------------------------- refinement
+def _scene_groups(kind: str, prm: dict):
+    if kind == "drop":
+        return lambda e: ss.DropGroups(float(prm["gamma_tilde"]), float(prm["tau_bar"]), e,
+                                       theta_deg=float(prm.get("theta_deg", 90.0)),
+                                       R_out=float(prm.get("R_out", 8.0)))
+    return lambda e: ss.AnnulusGroups(float(prm["t_in"]), float(prm["tau"]), e,
+                                      R_out=float(prm.get("R_out", 8.0)))
+
+
+def check_wrinkles_refinement(case, quick: bool, figdir: Path) -> CheckResult:
+    """The preferred wrinkle number of unlisted scenes is stable under mesh refinement (±1).
+
+    For each scene and each refinement the preferred m is bracketed on sectors
+    (:func:`~fvkfem.workflow.sector_study.bracket_preferred_m`, every refinement on its own
+    meshes and in its own folder); N* is the parabola vertex in ln m.
+    """
+    scenes = _p(case, "scenes", {})
+    refinements = [float(r) for r in _p(case, "refinements", [1.0, 1.4])]
+    tol = float(_p(case, "tolerance", 1.0))
+    folder = _workdir(case)
+    table, ok = [], True
+    for label, prm in scenes.items():
+        kind = str(prm["kind"])
+        e = float(prm["eps_inv"])
+        groups = _scene_groups(kind, prm)(e)
+        Ns = []
+        refs = [float(x) for x in prm.get("refinements", refinements)]
+        for ref in refs:
+            path_from = prm.get("path_from")
+            br = ss.bracket_preferred_m(groups, int(prm["m0"]), folder / f"{label}_r{ref:g}",
+                                        refinement=ref, path_from=path_from and float(path_from))
+            best = next(r for r in br["rows"] if r["m"] == br["m_best"])
+            Ns.append(br["N_star"])
+            table.append({"scene": label, "kind": kind, "eps^-1": e, "refinement": ref,
+                          "N* (parabola)": br["N_star"], "m best": br["m_best"],
+                          "sectors tried": ",".join(str(r["m"]) for r in br["rows"]),
+                          "dE/E at m best": ss._rel_gain(best),
+                          "N measured": best["N"], "DOFs at m best": best["dofs"],
+                          "wall s (scan)": sum(r["wall_s"] or 0 for r in br["rows"])})
+        bracketed = all(n is not None for n in Ns)
+        spread = (max(Ns) - min(Ns)) if bracketed else float("inf")
+        ok = ok and bracketed and spread <= tol
+        for row in table[-len(refs):]:
+            row["N* spread"] = spread
+    summary = "; ".join(
+        f"{lab}: N* = " + ", ".join(f"{r['N* (parabola)']:.2f}" if r["N* (parabola)"] else "unbracketed"
+                                   for r in table if r["scene"] == lab)
+        + " at refinement " + ", ".join(f"{r['refinement']:g}" for r in table if r["scene"] == lab)
+        for lab in scenes)
+    summary += f" (spread <= {tol:g} required)"
+    return CheckResult(ok, summary, tables=[("Preferred wrinkle number under refinement", table)],
+                       measured={"rows": table})
 
 
 # --------------------------------------------------------------------------- gamma/Y

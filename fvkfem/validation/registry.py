@@ -34,6 +34,7 @@ REGISTERED: tuple[str, ...] = (
     "wrinkles_drop_sectors",
     "wrinkles_annulus_tft",
     "wrinkles_gamma_correction",
+    "wrinkles_refinement",
 )
 
 VALIDATION_DIR = Path(__file__).resolve().parents[2] / "validation"

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from fvkfem.analysis.profiles import binned_profile, one_sided_value, outer_slope, polar_fields
+from fvkfem.analysis.tension_field import stress_extent
 from fvkfem.analysis.wrinkles import analyse_wrinkles, azimuthal_spectrum
 from fvkfem.io.results import save_npz
 
@@ -90,6 +91,7 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
                         stt_dry=p_dry.sigma_tt * Y, w_dry=p_dry.w * L)
         exclude = [(R - 6 * ell, R + 6 * ell)]
         out["hoop_stress"] = hoop_residual([p_wet, p_dry], ref, scene, (R - 6 * ell, R + 6 * ell))
+        taut = p_dry
     else:
         edges = np.linspace(max(r_in, 1e-3), R_out, 120)
         p_all = binned_profile(pf, None, edges)
@@ -99,6 +101,8 @@ def analyse_state(problem, x: np.ndarray, case, scene, ref, rec) -> dict[str, An
         out["phi"] = None
         exclude = []
         out["hoop_stress"] = hoop_residual([p_all], ref, scene, None)
+        taut = p_all
+    out["stress_extent"] = _si_extent(stress_extent(taut.r, taut.sigma_rr, taut.sigma_tt, R_out), L)
     # wrinkles
     r_lo = max(r_in + 0.02, 0.5 * (ref.L_I or 0.5))
     room = R_out - math.hypot(*center)  # circles about an off-centre drop stay on the sheet
@@ -143,7 +147,7 @@ def hoop_residual(profiles, ref, scene, exclude: tuple[float, float] | None) -> 
     compression of order B k² (k = m/r the wrinkle wavenumber). Reported over the bins
     inside the zone, the bending layer ``exclude`` around the contact line left out:
     ``mean`` = area-weighted mean of ⟨σ_θθ⟩/S, ``min`` = most compressive bin, with
-    S = ``scene.stress_scale`` (T* for a drop, the inner tension for an annulus). The 1D
+    S = ``scene.stress_scale`` (T* for a drop, the outer tension for an annulus). The 1D
     axisymmetric state of the same scene (when known) gives the unwrinkled value.
     """
     if ref.L_I is None or ref.L_O is None or not scene.stress_scale:
@@ -178,6 +182,14 @@ def hoop_residual(profiles, ref, scene, exclude: tuple[float, float] | None) -> 
     return res
 
 
+def _si_extent(ext, L: float) -> dict:
+    d = ext.to_dict()
+    for k in ("lame_fit", "crossing"):
+        d[k] = None if d[k] is None else d[k] * L
+    d["fit_range"] = None if d["fit_range"] is None else [v * L for v in d["fit_range"]]
+    return d
+
+
 def _rel(a, b):
     if a is None or b is None or b == 0:
         return None
@@ -187,6 +199,7 @@ def _rel(a, b):
 def _errors(out: dict, ref, scene) -> dict[str, Any]:
     """Relative differences to the references (1D full FvK; leading-order TFT)."""
     e: dict[str, Any] = {}
+    ext = out.get("stress_extent") or {}
     ax = ref.theory.get("axisym_fvk")
     if ax:
         e["vs_axisym_fvk"] = {"T_I": _rel(out.get("T_I"), ax.get("T_I")),
@@ -202,9 +215,13 @@ def _errors(out: dict, ref, scene) -> dict[str, Any]:
                                  "phi": _rel(out.get("phi"), lo.get("phi")),
                                  "L_I": _rel(wr.get("L_I"), lo.get("L_I")),
                                  "L_O": _rel(wr.get("L_O"), lo.get("L_O")),
+                                 "L_O_stress": _rel(ext.get("lame_fit"), lo.get("L_O")),
+                                 "L_O_crossing": _rel(ext.get("crossing"), lo.get("L_O")),
                                  "note": "TFT/leading order: differs by O((gamma/Y)^(1/3)) "
                                          "and finite-bendability corrections"}
     tf = ref.theory.get("tension_field")
     if tf and out.get("wrinkles"):
-        e["vs_tension_field"] = {"L_O": _rel(out["wrinkles"]["L_O"], tf.get("L"))}
+        e["vs_tension_field"] = {"L_O": _rel(out["wrinkles"]["L_O"], tf.get("L")),
+                                 "L_O_stress": _rel(ext.get("lame_fit"), tf.get("L")),
+                                 "L_O_crossing": _rel(ext.get("crossing"), tf.get("L"))}
     return e

@@ -89,6 +89,12 @@ def write_outputs(problem, x, case, scene, ref, rec, steps) -> None:
         vl["contact line"] = scene.drops_nd[0].radius * L
     if lo and lo.get("L_I"):
         vl["TFT L_I"], vl["TFT L_O"] = lo["L_I"], lo["L_O"]
+    tf = ref.theory.get("tension_field")
+    if tf and tf.get("wrinkled"):
+        vl["TFT L"] = tf["L"]
+    ext = rec.summary.get("stress_extent") or {}
+    if ext.get("lame_fit"):
+        vl["extent (stress)"] = ext["lame_fit"]
     if "r_wet" in prof:
         series = {"σ_rr (wet)": (prof["r_wet"], prof["srr_wet"]),
                   "σ_rr (dry)": (prof["r_dry"], prof["srr_dry"]),
@@ -104,7 +110,8 @@ def write_outputs(problem, x, case, scene, ref, rec, steps) -> None:
     elif "r" in prof:
         plot_profiles(rec.out_dir / "stress_profiles.png", prof["r"],
                       {"σ_rr": prof["srr"], "σ_θθ": prof["stt"]}, xlabel="r [m]",
-                      ylabel="angle-averaged stress [N/m]", title=f"{case.name}: stresses")
+                      ylabel="angle-averaged stress [N/m]", vlines=vl,
+                      title=f"{case.name}: stresses")
     if "amplitude" in prof:
         plot_profiles(rec.out_dir / "wrinkle_amplitude.png", prof["r_wrinkle"],
                       {"A_N(r)": prof["amplitude"], "rms of m ≥ 1": prof["rms"]},

@@ -316,10 +316,27 @@ def _tangent_predictor(problem, x: np.ndarray, D_of_eps, s: float) -> np.ndarray
         return np.zeros_like(x)   # e.g. a singular tangent exactly at a bifurcation
 
 
-def _unstable(problem, res) -> bool:
-    """Sylvester: the converged tangent has more negative eigenvalues than known zero modes."""
+def _unstable(problem, res, wrinkled: bool = False) -> bool:
+    """Sylvester: the converged tangent has more negative eigenvalues than known zero modes.
+
+    ``wrinkled``: a wrinkled state also has the rotation of its pattern as an exact zero
+    mode (a Goldstone mode of the broken rotational symmetry) whose pivot can come out
+    negative by round-off; negative pivots whose eigenvalues are numerically zero
+    (:func:`fvkfem.numerics.newton.zero_modes`) do not count.
+    """
     inertia = getattr(res, "inertia", None)
-    return inertia is not None and inertia[1] > int(getattr(problem, "inertia_offset", 0))
+    offset = int(getattr(problem, "inertia_offset", 0))
+    if inertia is None or inertia[1] <= offset:
+        return False
+    if not wrinkled:
+        return True
+    from fvkfem.numerics.newton import zero_modes
+
+    K, M = problem.tangent(res.x), problem.mass_matrix()
+    kscale = float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
+                                                        1e-300)
+    n = inertia[1] - offset
+    return zero_modes(K, M, n, kscale, offset=offset) != n
 
 
 @dataclass
@@ -395,7 +412,8 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
     Axisymmetric branch: Newton; the inertia of each converged tangent is checked; at the
     first negative eigenvalue the lowest modes are computed and the branch is switched
     along the critical one. Wrinkled branch: Newton from the secant predictor, accepted if
-    the tangent is positive definite, else energy minimisation. Events: onset (with the
+    the tangent is positive definite, else energy minimisation; a Newton that does not
+    converge halves the step first (a descent only once the step is below 4·min_step). Events: onset (with the
     critical m and eigenvalues) and every change of the wrinkle number (with both m and
     the energies before/after).
 
@@ -426,7 +444,7 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
         wr, _ = wrinkle_state(problem, xc, center, *radii)
         return (wr.number, wr.amplitude) if wr is not None else (None, None)
 
-    def solve_at(si: float, xg: np.ndarray):
+    def solve_at(si: float, xg: np.ndarray, step: float = 0.0):
         problem.set_param("D", D_of_eps(10.0**si))
         t0 = time.perf_counter()
         if branch == "axisymmetric":
@@ -448,10 +466,18 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
             try:
                 res = newton(problem, xg, max_iter=15)
                 method = "newton"
-                if res.inertia is not None and res.inertia[1] > int(getattr(problem, "inertia_offset", 0)):
-                    raise ConvergenceError("Newton reached an unstable state")
             except ConvergenceError:
-                res = descend(problem, xg)
+                # the predictor was too far for Newton: a shorter step first (the outer
+                # loop halves it); an energy descent only once steps are already short
+                if abs(step) > 4 * min_step:
+                    raise
+                res = None
+            if res is None or _unstable(problem, res, wrinkled=True):
+                # a wrinkled state that lost stability (or Newton failing on short
+                # steps): descend the energy to the stable state nearby, from Newton's
+                # equilibrium when it converged (the descent leaves it along the
+                # negative-curvature mode)
+                res = descend(problem, xg if res is None else res.x)
                 method = "energy-descent"
         return res, method, time.perf_counter() - t0
 
@@ -519,7 +545,7 @@ def bendability_path(problem, x0: np.ndarray, eps_start: float, eps_end: float,
             else:
                 xg = x
             try:
-                res, method, dt = solve_at(s_try, xg)
+                res, method, dt = solve_at(s_try, xg, h)
                 if branch == "axisymmetric" and monitor_stability and \
                         abs(h) > onset_resolution and (method == "energy-descent" or
                                                        _unstable(problem, res)):

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import socket
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -150,24 +152,67 @@ def run_case(case: dict, folder: Path, *, allow_coarse: bool = False,
     key = hashlib.sha256((path.read_text() + __version__ + str(allow_coarse)).encode()).hexdigest()
     stamp = out / "study_key.txt"
     log_file = out / "run.log"
-    # another process is running this very case (its log is fresh, no stamp yet): wait
-    # for it and reuse its result instead of racing it in the same folder
-    while reuse and not stamp.is_file() and log_file.is_file() and \
+    owner = out / "running.pid"
+    # another live process on this machine is running this very case (its pid file names
+    # it and its log is fresh, no stamp yet): wait for it and reuse its result instead of
+    # racing it in the same folder; a killed run's folder is simply run again
+    while reuse and not stamp.is_file() and log_file.is_file() and _alive(owner) and \
             time.time() - log_file.stat().st_mtime < 900:
         time.sleep(15)
     if reuse and stamp.is_file() and stamp.read_text() == key and (out / "summary.json").is_file():
         summary = json.loads((out / "summary.json").read_text())
         if summary.get("status") in ("ok", "failed"):
             summary["_reused"] = True
-            return summary
+            return _with_stress_extent(summary, out)
     t0 = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    stamp.unlink(missing_ok=True)
+    owner.write_text(f"{socket.gethostname()} {os.getpid()}")
     try:
         summary = run(path, out, verbose=verbose, allow_coarse=allow_coarse)
     except FvkError as exc:
         summary = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+    finally:
+        owner.unlink(missing_ok=True)
     summary["_wall_s"] = time.perf_counter() - t0
-    if out.is_dir():
-        stamp.write_text(key)
+    stamp.write_text(key)
+    return summary
+
+
+def _alive(pid_file: Path) -> bool:
+    """Whether the process named in ``pid_file`` (``host pid``) still runs on this host."""
+    try:
+        host, pid = pid_file.read_text().split()
+        if host != socket.gethostname():
+            return True            # another machine's run: cannot tell, assume alive
+        os.kill(int(pid), 0)
+        return True
+    except (OSError, ValueError):
+        return False
+
+
+def _with_stress_extent(summary: dict, out: Path) -> dict:
+    """Add the stress-based extent to a summary written before the analysis measured it.
+
+    Same function as the analysis (:func:`fvkfem.analysis.tension_field.stress_extent`)
+    on the run's own saved angle-averaged profiles (``profiles.npz``, SI units).
+    """
+    if "stress_extent" in summary or not (out / "profiles.npz").is_file():
+        return summary
+    from fvkfem.analysis.tension_field import stress_extent
+
+    p = np.load(out / "profiles.npz")
+    side = "_dry" if "r_dry" in p else ""
+    ext = stress_extent(p["r" + side], p["srr" + side], p["stt" + side],
+                        float(summary["scene"]["outer_radius"])).to_dict()
+    summary["stress_extent"] = ext
+    th, err = summary.get("theory") or {}, summary.setdefault("errors", {})
+    refs = {"vs_tension_field": (th.get("tension_field") or {}).get("L"),
+            "vs_leading_order": (th.get("leading_order") or {}).get("L_O")}
+    for key, L_ref in refs.items():
+        if L_ref and key in err:
+            for name, v in (("L_O_stress", ext["lame_fit"]), ("L_O_crossing", ext["crossing"])):
+                err[key][name] = None if v is None else (v - L_ref) / abs(L_ref)
     return summary
 
 
@@ -177,6 +222,8 @@ def point_record(summary: dict[str, Any]) -> dict[str, Any]:
     wr = summary.get("wrinkles") or {}
     hoop = summary.get("hoop_stress") or {}
     lo = (summary.get("errors") or {}).get("vs_leading_order") or {}
+    tf_err = (summary.get("errors") or {}).get("vs_tension_field") or {}
+    ext = summary.get("stress_extent") or {}
     sw = _switch_event(summary)
     sector = summary.get("sector_deg")
     copies = 360.0 / sector if sector else 1.0
@@ -190,8 +237,11 @@ def point_record(summary: dict[str, Any]) -> dict[str, Any]:
         "L_I": wr.get("L_I"), "L_O": wr.get("L_O"), "T_I": summary.get("T_I"),
         "err_T_I": lo.get("T_I"), "err_L_I": lo.get("L_I"), "err_L_O": lo.get("L_O"),
         "err_phi": lo.get("phi"),
-        "err_L_tension_field": ((summary.get("errors") or {}).get("vs_tension_field")
-                                or {}).get("L_O"),
+        "err_L_tension_field": tf_err.get("L_O"),
+        "L_O_stress": ext.get("lame_fit"), "L_O_crossing": ext.get("crossing"),
+        "stress_fit_misfit": ext.get("misfit"),
+        "err_L_stress": tf_err.get("L_O_stress", lo.get("L_O_stress")),
+        "err_L_crossing": tf_err.get("L_O_crossing", lo.get("L_O_crossing")),
         "hoop_mean": hoop.get("mean_over_S"), "hoop_min": hoop.get("min_over_S"),
         "hoop_axisym_mean": hoop.get("axisymmetric_mean_over_S"),
         "hoop_axisym_min": hoop.get("axisymmetric_min_over_S"),
@@ -204,9 +254,13 @@ def point_record(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def _switch_event(summary: dict) -> dict | None:
-    for ev in summary.get("events") or []:
-        if ev.get("event") == "onset" and "energy_wrinkled" in ev:
-            return ev
+    """The energies of the final state: the path's end-point "energy gain" event, else the
+    branch switch of a single solve (None if the run never wrinkled)."""
+    evs = summary.get("events") or []
+    for kind in ("energy gain", "onset"):
+        for ev in reversed(evs):
+            if ev.get("event") == kind and "energy_wrinkled" in ev:
+                return ev
     return None
 
 
@@ -230,14 +284,23 @@ def tft_series(groups: DropGroups, eps_values: Sequence[float], folder: Path, *,
 
 
 def m_scan(groups: "DropGroups | AnnulusGroups", m_values: Iterable[int], folder: Path, *,
-           refinement: float = 1.0, allow_coarse: bool = False,
+           refinement: float = 1.0, allow_coarse: bool = False, path_from: float | None = None,
            log: Callable[[str], None] = print) -> list[dict[str, Any]]:
-    """Energy gain of wrinkling per full sheet on sectors 360/m for each m."""
+    """Energy gain of wrinkling per full sheet on sectors 360/m for each m.
+
+    ``path_from``: reach ε⁻¹ by continuation in bendability from this value on the same
+    sector (onset, branch switch and the wrinkled branch followed; the gain is measured at
+    the end, :func:`fvkfem.pipeline._energy_gain`) instead of one solve at ε⁻¹: far past
+    the onset a single solve's energy descent from the axisymmetric state is slow.
+    """
     rows = []
+    cont = None if path_from is None else {"parameter": "bendability", "start": float(path_from)}
     for m in m_values:
         name = f"mscan_e{groups.eps_inv:.3g}_m{m}".replace("+", "")
-        s = run_case(groups.case(name, sector=360.0 / m, refinement=refinement), folder,
-                     allow_coarse=allow_coarse)
+        if path_from is not None:
+            name += f"_from{path_from:.3g}".replace("+", "")
+        s = run_case(groups.case(name, sector=360.0 / m, refinement=refinement,
+                                 continuation=cont), folder, allow_coarse=allow_coarse)
         row = {"m": int(m), **point_record(s)}
         rows.append(row)
         log(f"  m = {m:4d}: {row['status']}, switched = {row['switched']}, "
@@ -246,8 +309,9 @@ def m_scan(groups: "DropGroups | AnnulusGroups", m_values: Iterable[int], folder
     return rows
 
 
-def bracket_preferred_m(groups: "DropGroups | AnnulusGroups", m0: int, folder: Path, *, ratio: float = 1.25,
-                        max_runs: int = 7, refinement: float = 1.0, allow_coarse: bool = False,
+def bracket_preferred_m(groups: "DropGroups | AnnulusGroups", m0: int, folder: Path, *,
+                        ratio: float = 1.25, max_runs: int = 7, refinement: float = 1.0,
+                        allow_coarse: bool = False, path_from: float | None = None,
                         log: Callable[[str], None] = print) -> dict[str, Any]:
     """Walk m geometrically (×ratio) from ``m0`` until ΔE(m) has an interior minimum.
 
@@ -261,7 +325,7 @@ def bracket_preferred_m(groups: "DropGroups | AnnulusGroups", m0: int, folder: P
         m = max(3, int(m))
         if m not in seen:
             seen[m] = m_scan(groups, [m], folder, refinement=refinement,
-                             allow_coarse=allow_coarse, log=log)[0]
+                             allow_coarse=allow_coarse, path_from=path_from, log=log)[0]
         return seen[m]
 
     def gain(m: int) -> float:

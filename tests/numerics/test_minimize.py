@@ -75,3 +75,23 @@ def test_stagnation_criterion_needs_no_progress_and_flat_energy():
     assert not _stagnated(moving, e, tol, window=25)
     far = [{"residual": 1e-6, "energy": e} for i in range(60)]   # 1e5 x tol: not a floor
     assert not _stagnated(far, e, tol, window=25)
+
+
+@pytest.mark.parametrize("lam_low, expected", [(-1e-12, 1), (-1e-2, 0)])
+def test_zero_modes_tells_a_symmetry_mode_from_an_instability(lam_low, expected):
+    """K v = λ M v with known spectrum {lam_low, 1, 2, ...} (M ≠ I): a negative pivot whose
+    eigenvalue is ~1e-12 of the next one is a zero (symmetry) mode; −1e-2 is a true
+    instability. Exercises the PARDISO shift-invert path used on large tangents."""
+    import scipy.sparse as sp
+
+    from fvkfem.numerics.newton import zero_modes
+
+    n = 400
+    rng = np.random.default_rng(3)
+    lam = np.r_[lam_low, 1.0 + np.arange(n - 1)]
+    m = 1.0 + rng.random(n)                       # diagonal mass
+    Q = sp.diags(np.sqrt(m))
+    K = (Q @ sp.diags(lam) @ Q).tocsr()           # K = M^½ Λ M^½  ->  K v = λ M v
+    M = sp.diags(m).tocsr()
+    assert LinearSolver("pardiso").factorize(K).inertia[1] == 1
+    assert zero_modes(K, M, 1, kscale=float(np.mean(lam))) == expected

@@ -85,3 +85,41 @@ def test_continuation_view_with_pseudo_arclength():
     assert it <= 6
     M = P.mass_matrix()
     assert M.shape == (P.n, P.n) and abs(M - M.T).max() < 1e-15
+
+
+class _Jittered:
+    """r(x) = x − 1 + δ·ξ(x), ξ pseudo-random in x (a deterministic function of its bits):
+    a residual with a round-off-like floor of size δ and no exact root."""
+
+    def __init__(self, n: int, delta: float):
+        import scipy.sparse as sp
+
+        self.n, self.delta, self.K = n, delta, sp.identity(n, format="csr")
+
+    def residual(self, x):
+        import hashlib
+
+        seed = int.from_bytes(hashlib.sha256(x.tobytes()).digest()[:8], "little")
+        return x - 1.0 + self.delta * np.random.default_rng(seed).standard_normal(x.size)
+
+    def tangent(self, x):
+        return self.K
+
+
+@pytest.mark.parametrize("delta, accepted", [(1e-12, True), (1e-9, False)])
+def test_residual_floor_accepted_only_just_above_tolerance(delta, accepted):
+    """tol ≈ 1.1e-13 here: a floor at 1e-12 (< 100 tol) that Newton cannot go below is
+    accepted and marked; a floor at 1e-9 is a failure, not a convergence."""
+    from fvkfem.errors import ConvergenceError
+
+    P = _Jittered(50, delta)
+    x0 = np.zeros(50)
+    if accepted:
+        res = newton(P, x0, rtol=1e-14, atol=1e-13, line_search=None, max_iter=30)
+        assert res.converged and res.history[-1].get("floor") is True
+        assert res.residual_norm <= 100 * (1e-13 + 1e-14 * np.sqrt(50))
+        assert res.iterations <= 8
+        assert np.abs(res.x - 1.0).max() < 1e-11
+    else:
+        with pytest.raises(ConvergenceError):
+            newton(P, x0, rtol=1e-14, atol=1e-13, line_search=None, max_iter=30)

@@ -34,6 +34,10 @@ def test_each_sector_wrinkles_with_its_wavenumber(scan, m):
     assert r["N"] == m                       # the branch switch followed the sector's m
     # wrinkling relaxes the hoop compression in the TFT zone
     assert abs(r["hoop_mean"]) < abs(r["hoop_axisym_mean"])
+    # the taut outer field is Lamé (fvkfem.analysis.tension_field): its fit is tight and
+    # its hoop-stress zero lies beyond the local crossing (inside the boundary layer)
+    assert r["stress_fit_misfit"] < 1e-3
+    assert r["L_O_stress"] > r["L_O_crossing"]
 
 
 def test_preferred_wrinkle_number_is_an_interior_minimum(scan):
@@ -42,12 +46,33 @@ def test_preferred_wrinkle_number_is_an_interior_minimum(scan):
     assert ss.preferred_m(list(scan.values())) == 20
 
 
-def test_hoop_stress_relaxes_further_at_higher_bendability(scan, tmp_path):
+@pytest.fixture(scope="module")
+def direct_3e3(tmp_path_factory) -> dict:
+    """m = 20 at eps^-1 = 3e3 by one solve (axisymmetric state, branch switch, descent)."""
+    g = ss.DropGroups(1e-3, 0.1, 3e3)
+    return ss.m_scan(g, [20], tmp_path_factory.mktemp("direct"), log=lambda s: None)[0]
+
+
+def test_hoop_stress_relaxes_further_at_higher_bendability(scan, direct_3e3):
     """Same sector (m = 20), eps^-1 = 1e3 -> 3e3: the residual compression ~ B k^2 and the
     distance from onset both move toward the tension-field limit <sigma_tt> = 0."""
-    g = ss.DropGroups(1e-3, 0.1, 3e3)
-    r = ss.point_record(ss.run_case(g.case("e3e3_m20", sector=18.0), tmp_path))
+    r = direct_3e3
     assert r["status"] == "ok" and r["switched"] and r["N"] == 20
     assert abs(r["hoop_mean"]) < abs(scan[20]["hoop_mean"])
     assert abs(r["hoop_mean"]) / abs(r["hoop_axisym_mean"]) < \
         abs(scan[20]["hoop_mean"]) / abs(scan[20]["hoop_axisym_mean"])
+    # and the stress-based outer extent approaches the leading-order L_O
+    assert abs(r["err_L_stress"]) < abs(scan[20]["err_L_stress"])
+
+
+def test_continuation_reaches_the_same_wrinkled_state(direct_3e3, tmp_path):
+    """The same sector and eps^-1 reached by continuation from below the onset (eps^-1 =
+    5e2: onset bracketed, branch switch, wrinkled branch followed, energy gain measured
+    against the axisymmetric state solved at the end) gives the single solve's state."""
+    g = ss.DropGroups(1e-3, 0.1, 3e3)
+    c = ss.m_scan(g, [20], tmp_path, path_from=5e2, log=lambda s: None)[0]
+    assert c["status"] == "ok" and c["switched"] and c["N"] == 20
+    assert c["dE_full"] == pytest.approx(direct_3e3["dE_full"], rel=2e-3)
+    assert c["E_axisym_full"] == pytest.approx(direct_3e3["E_axisym_full"], rel=1e-8)
+    assert c["hoop_mean"] == pytest.approx(direct_3e3["hoop_mean"], rel=1e-2)
+    assert c["L_O_stress"] == pytest.approx(direct_3e3["L_O_stress"], rel=1e-3)
