@@ -20,10 +20,10 @@ params:
       R_out: 8.0
       eps_inv: 1.0e+3
       m0: 18
-    annulus_T4_Rout6:
+    annulus_T3_Rout4:
       kind: annulus
       t_in: 1.0e-3
-      tau: 4.0
-      R_out: 6.0
-      eps_inv: 3.0e+3
-      m0: 6
+      tau: 3.0
+      R_out: 4.0
+      eps_inv: 1.0e+3
+      m0: 5
