@@ -34,10 +34,13 @@ def test_each_sector_wrinkles_with_its_wavenumber(scan, m):
     assert r["N"] == m                       # the branch switch followed the sector's m
     # wrinkling relaxes the hoop compression in the TFT zone
     assert abs(r["hoop_mean"]) < abs(r["hoop_axisym_mean"])
-    # the taut outer field is Lamé (fvkfem.analysis.tension_field): its fit is tight and
-    # its hoop-stress zero lies beyond the local crossing (inside the boundary layer)
+    # the taut outer field is Lamé (fvkfem.analysis.tension_field): its fit is tight; where
+    # wrinkling has relaxed the zone (not on a barely wrinkled sector, whose field is still
+    # the axisymmetric one and both readings coincide) the outer-solution zero lies beyond
+    # the local crossing, which sits inside the boundary layer
     assert r["stress_fit_misfit"] < 1e-3
-    assert r["L_O_stress"] > r["L_O_crossing"]
+    if abs(r["hoop_mean"]) < 0.9 * abs(r["hoop_axisym_mean"]):
+        assert r["L_O_stress"] > r["L_O_crossing"]
 
 
 def test_preferred_wrinkle_number_is_an_interior_minimum(scan):
