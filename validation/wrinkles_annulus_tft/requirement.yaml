@@ -9,7 +9,7 @@ requirement: >-
 source: >-
   design.md Reference theory (Lame annulus, tension-field extent with finite R_out);
   issue 5 acceptance (annulus extent within 5 % of the tension-field value); issue 7 item 5
-  (reach eps^-1 = 1e5 for the annulus on sectors).
+  (the annulus at eps^-1 = 1e5 on a sector: validation/benchmarks/pipeline_reach_annulus.md).
 check: fvkfem.validation.checks_wrinkles:check_wrinkles_annulus_tft
 quick: false
 params:
