@@ -228,5 +228,28 @@ def shift_below_spectrum(solver: LinearSolver, K: sp.spmatrix, M: sp.spmatrix, *
                          sigma=sigma, tries=max_tries)
 
 
+def stiffness_scale(K: sp.spmatrix, M: sp.spmatrix) -> float:
+    """mean|K_ii| / mean|M_ii|: the eigenvalue scale of K v = λ M v (sets shifts, gaps)."""
+    return float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
+                                                      1e-300)
+
+
+def lowest_eigenpairs(K: sp.spmatrix, M: sp.spmatrix, k: int, *, offset: int = 0,
+                      scale: float | None = None, vectors: bool = True):
+    """The k lowest eigenpairs of K v = λ M v by shift-invert about σ just below the
+    spectrum (:func:`shift_below_spectrum`, PARDISO; its factorisation is the operator),
+    from a fixed ARPACK start vector (reproducible). Returns eigsh's output."""
+    import scipy.sparse.linalg as spla
+
+    Kc, Mc = sp.csr_matrix(K), sp.csr_matrix(M)
+    scale = stiffness_scale(Kc, Mc) if scale is None else scale
+    sigma, fac = shift_below_spectrum(LinearSolver("pardiso"), Kc, Mc, start=-1e-9 * scale,
+                                      offset=offset)
+    OPinv = spla.LinearOperator(Kc.shape, matvec=fac.solve, dtype=float)
+    v0 = np.random.default_rng(12345).standard_normal(Kc.shape[0])
+    return spla.eigsh(Kc, k=k, M=Mc, sigma=sigma, which="LM", OPinv=OPinv, v0=v0,
+                      return_eigenvectors=vectors)
+
+
 def default_solver() -> LinearSolver:
     return LinearSolver("auto")

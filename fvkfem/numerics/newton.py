@@ -35,7 +35,7 @@ import numpy as np
 
 from fvkfem.errors import ConvergenceError, NumericalError
 
-from .linear import LinearSolver, shift_below_spectrum
+from .linear import LinearSolver, lowest_eigenpairs, stiffness_scale
 
 
 @dataclass
@@ -316,8 +316,7 @@ def minimize_energy(problem, x0: np.ndarray, *, rtol: float = 1e-10, atol: float
     rn = _norm(r)
     fs = _norm(problem.external_force()) if hasattr(problem, "external_force") else 0.0
     tol = atol + rtol * max(rn, fs)
-    kscale = float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
-                                                        1e-300)
+    kscale = stiffness_scale(K, M)
     mu_min = 1e-12 * kscale
     mu = 0.0 if shift0 is None else shift0
     history = [{"iteration": 0, "residual": rn, "energy": e, "shift": mu}]
@@ -436,21 +435,12 @@ def _stagnated(history: list[dict], e: float, tol: float, *, window: int) -> boo
 def zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3, offset: int = 0) -> int:
     """n_neg if the n_neg lowest eigenvalues of K v = λ M v are numerically zero, i.e.
     |λ_i| <= gap · λ_+ with λ_+ the next (positive) eigenvalue (symmetry modes), else 0."""
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
-
     if n_neg <= 0 or n_neg > 4:
         return 0
-    # shift-invert about a σ just below the spectrum, PARDISO factorisation (as the saddle
-    # escape): SuperLU at a fixed far shift crawls on 1e5 DOFs with near-zero eigenvalues
-    Kc, Mc = sp.csr_matrix(K), sp.csr_matrix(M)
+    # shift-invert just below the spectrum (PARDISO): SuperLU at a fixed far shift crawls
+    # on 1e5 DOFs with near-zero eigenvalues
     try:
-        sigma, fac = shift_below_spectrum(LinearSolver("pardiso"), Kc, Mc,
-                                          start=-1e-9 * kscale, offset=offset)
-        OPinv = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
-        v0 = np.random.default_rng(12345).standard_normal(K.shape[0])
-        vals = spla.eigsh(Kc, k=n_neg + 1, M=Mc, sigma=sigma, which="LM", OPinv=OPinv,
-                          v0=v0, return_eigenvectors=False)
+        vals = lowest_eigenpairs(K, M, n_neg + 1, offset=offset, scale=kscale, vectors=False)
     except Exception:   # pragma: no cover - eigsh failure: do not claim zero modes
         return 0
     vals = np.sort(vals)
@@ -463,24 +453,15 @@ def zero_modes(K, M, n_neg: int, kscale: float, gap: float = 1e-3, offset: int =
 def _escape_saddle(problem, x, e, K, M):
     """Step along the lowest-curvature eigenvector (K v = lambda M v, lambda < 0) with the
     largest energy decrease found by doubling the amplitude; returns (x, e, moved)."""
-    import scipy.sparse as sp
     import scipy.sparse.linalg as spla
     n = K.shape[0]
-    scale = float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
-                                                       1e-300)
     # shift just below the lowest eigenvalue (bracketed by PARDISO's inertia): far shifts
     # make shift-invert crawl when the negative eigenvalue is tiny (a pattern-rotation mode)
     offset = int(getattr(problem, "inertia_offset", 0))
-    Kc, Mc = sp.csr_matrix(K), sp.csr_matrix(M)
     try:
-        sigma, fac = shift_below_spectrum(LinearSolver("pardiso"), Kc, Mc,
-                                          start=-1e-9 * scale, offset=offset)
+        vals, vecs = lowest_eigenpairs(K, M, 1, offset=offset)
     except NumericalError:
         return x, e, False
-    OPinv = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
-    v0 = np.random.default_rng(12345).standard_normal(n)
-    try:
-        vals, vecs = spla.eigsh(Kc, k=1, M=Mc, sigma=sigma, which="LM", OPinv=OPinv, v0=v0)
     except (spla.ArpackNoConvergence, spla.ArpackError):   # pragma: no cover
         return x, e, False
     v = vecs[:, 0]

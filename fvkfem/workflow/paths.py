@@ -330,13 +330,12 @@ def _unstable(problem, res, wrinkled: bool = False) -> bool:
         return False
     if not wrinkled:
         return True
+    from fvkfem.numerics.linear import stiffness_scale
     from fvkfem.numerics.newton import zero_modes
 
     K, M = problem.tangent(res.x), problem.mass_matrix()
-    kscale = float(np.mean(np.abs(K.diagonal()))) / max(float(np.mean(np.abs(M.diagonal()))),
-                                                        1e-300)
     n = inertia[1] - offset
-    return zero_modes(K, M, n, kscale, offset=offset) != n
+    return zero_modes(K, M, n, stiffness_scale(K, M), offset=offset) != n
 
 
 @dataclass
