@@ -121,7 +121,9 @@ def run(case_path: Path, out_dir: Path | None = None, *, verbose: bool = True,
                      f"case's value; the reference and the summary refer to the end value")
     for w in validity_warnings(scene.source):     # at the end of a load path
         rec.diagnose(f"validity: {w}")
-    progress = Progress(rec.log) if verbose else None
+    # quiet runs (--quiet, the runs of a scan or sweep) print nothing, but their run.log
+    # still shows the progress of long solves and steps (no bar off a terminal)
+    progress = Progress(rec.log, bar=None if verbose else False)
     ctx = SolverContext(scene.discretization.linear_solver,
                         observers=[ckpt, *([progress] if progress else []), *observers],
                         log=rec.log)

@@ -42,10 +42,6 @@ DROP_LEVELS_QUICK = (6e3, 1.2e4, 2.4e4, 4.8e4)
 #: plate: mesh sizes h per element (Argyris is far more accurate per DOF)
 PLATE_H = {"morley": (0.1, 0.05, 0.025, 0.0125), "hhj": (0.1, 0.05, 0.035, 0.025),
            "argyris": (0.2, 0.1, 0.05, 0.025)}
-#: the anchor run (``fvkfem bench --anchor``): the best element of the study, one level finer
-PLATE_H_ANCHOR = {"argyris": (0.1, 0.05, 0.025, 0.0175)}
-#: NGSolve levels of the anchor run
-NGSOLVE_H_ANCHOR = (0.2, 0.1, 0.07, 0.05)
 #: Newton tolerances on the plate: ||R|| <= atol + rtol ||F|| with ||F|| ~ 2.6e-5; fvkfem's
 #: HHJ stagnates at ||R|| ~ 5e-13 (roundoff), above the default atol = 1e-13
 PLATE_RTOL, PLATE_ATOL = 1e-9, 1e-11

@@ -37,7 +37,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--max-memory", type=float, default=None, metavar="GB",
                    help="refuse (exit 3) a run predicted to need more memory than this "
                         "(default: 85 %% of what the machine has free)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true",
+                   help="print nothing while running (run.log still gets every line)")
     g = p.add_argument_group("discretization.sector: preferred (a scan over sectors, as "
                              "fvkfem scan; the options below apply to it only)")
     add_execution_options(g)

@@ -117,15 +117,17 @@ def run(args: argparse.Namespace) -> int:
         summary = scan_case(args.case, args.out, args, quiet=args.json)
     out = args.out if args.out is not None else Path("results") / f"{summary['name']}_scan"
     if args.json:
-        from fvkfem.io.results import _jsonable  # lazy: loaded when this command runs
+        from fvkfem.io.results import jsonable  # lazy: loaded when this command runs
 
-        print(json.dumps(_jsonable(summary)))
+        print(json.dumps(jsonable(summary)))
     else:
         n = summary["preferred_number"]
         pf = (summary.get("path_followed") or {})
         print(f"fvkfem scan: {summary['name']}: preferred wrinkle number N* = "
-              + (f"{n:.2f}" if n is not None else "none") + f" (m best {summary['m_best']}, "
-              f"{len(summary['scan'])} sectors, bracketed={summary['bracketed']})"
+              + (f"{n:.2f}" if n is not None else "none")
+              + f" (lowest energy on the bracketing chain at m = {summary['m_best']}"
+              + (f", state at m = {st['m']}" if (st := summary.get("state")) else "")
+              + f"; {len(summary['scan'])} sectors, bracketed={summary['bracketed']})"
               + (f"; path-followed number {pf.get('number')} (onset m = {pf.get('sector_m')})"
                  if pf else "") + f"; summary in {out / 'summary.json'}")
         rc = summary.get("refinement_check")

@@ -28,18 +28,18 @@ SUMMARY_KEYS: tuple[str, ...] = (
 )
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
     """Convert numpy scalars/arrays and non-finite floats into strict JSON values.
 
     Non-finite numbers become ``null`` (JSON has no NaN); callers are expected to put a
     diagnostic next to any such value, so nothing is silently wrong.
     """
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return jsonable(obj.tolist())
     if isinstance(obj, (np.bool_,)):
         return bool(obj)
     if isinstance(obj, (np.integer,)):
@@ -66,7 +66,7 @@ def atomic_write_text(path: Path, text: str) -> None:
 
 def write_json(path: Path, data: Any) -> None:
     """Atomically write strict JSON (no NaN/Infinity)."""
-    atomic_write_text(Path(path), json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n")
+    atomic_write_text(Path(path), json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
 
 
 def save_npz(path: Path, **arrays: Any) -> None:

@@ -93,6 +93,9 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
             mu = max(mu, 1e-6 * kscale)
             history.append({"iteration": it, "residual": rn, "energy": e, "shift": mu,
                             "mode": "negative-curvature"})
+            # observers see saddle escapes too: a series of them (an eigen solve and up
+            # to 80 energies each) is otherwise a silent stretch of minutes in the log
+            ctx.iteration("descent", it, history[-1])
             continue
         # positive-definite shift
         while True:

@@ -85,6 +85,9 @@ class InteractionRow:
     dofs: int
     #: one drop alone at the same place (d/2, 0) on the same sheet: T_I, T_O, L_I, L_O
     alone: dict[str, float | None] = field(default_factory=dict)
+    #: the same lone drop with the pretension raised by the other drop's far field
+    #: ΔA = T∞ − T_pre (:func:`background_rise`): T_I, T_O, L_I, L_O
+    alone_loaded: dict[str, float | None] = field(default_factory=dict)
 
 
 @dataclass
@@ -127,6 +130,23 @@ def single_drop_theory(scene: Scene) -> dict[str, float]:
     return {k: p[k] for k in ("T_I", "T_O", "L_I", "L_O", "tau_bar_inf")}
 
 
+def background_rise(scene: Scene) -> float:
+    """ΔA = T∞ − T_pre [N/m]: how much one drop centred on ``scene``'s clamped sheet
+    raises the sheet's far-field tension (axisymmetric leading order).
+
+    Outside its wrinkled zone a drop's stress is the Lamé field σ_rr = A + B/r²,
+    σ_θθ = A − B/r², whose isotropic part (σ_rr + σ_θθ)/2 = A is uniform: a second drop
+    anywhere on the sheet sits in a background raised from T_pre to T_pre + ΔA (the
+    deviatoric B/r² part averages out around it to first order). On a clamped sheet this
+    does not fade with the separation d, only with R/R_out.
+    """
+    d = scene.drops[0]
+    sd = SheetDrop(scene.young_modulus, scene.thickness, scene.nu, d.gamma, d.contact_angle,
+                   R=d.radius, R_out=scene.outer_radius)
+    p = predict(sd, T_pre=scene.outer_tension)
+    return float(p.T_inf) - float(scene.outer_tension)
+
+
 def tension_field_interaction(separations: Sequence[float] = SEPARATIONS, *,
                               refinement: float = 0.5, base: dict[str, Any] = BASE,
                               ctx: SolverContext | None = None) -> InteractionTable:
@@ -136,6 +156,9 @@ def tension_field_interaction(separations: Sequence[float] = SEPARATIONS, *,
     tf1 = solve_tension_field_2d(one, refinement=refinement, ctx=ctx, sensitivity=False,
                                  keep_fields=False)
     single = _per_drop(tf1)[0]
+    loaded = copy.deepcopy(base)
+    outer = loaded["boundary"]["outer"]
+    outer["pretension"] = float(outer["pretension"]) + background_rise(one)
     rows = []
     for s in separations:
         tf = solve_tension_field_2d(scene_at(s, base), refinement=refinement, ctx=ctx,
@@ -148,7 +171,11 @@ def tension_field_interaction(separations: Sequence[float] = SEPARATIONS, *,
         rows.append(InteractionRow(float(s), mean["T_I"], mean["T_O"], mean["L_I"],
                                    mean["L_O"], max(_rel(a[k], b[k]) for k in
                                                     ("T_I", "L_I", "L_O")), tf.dofs,
-                                   alone=_per_drop(solo)[0]))
+                                   alone=_per_drop(solo)[0],
+                                   alone_loaded=_per_drop(solve_tension_field_2d(
+                                       scene_at(s, loaded, alone=True),
+                                       refinement=refinement, ctx=ctx, sensitivity=False,
+                                       keep_fields=False))[0]))
     return InteractionTable(rows, single, single_drop_theory(one), refinement,
                             notes=["per-drop values are the mean of the two mirror-image "
                                    "drops; L_I, L_O the mean over directions of the "

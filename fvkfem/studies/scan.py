@@ -13,7 +13,13 @@ m_k = round(m0 · r^k) (r = 1.25; m0 = the plan's estimate: the critical m at th
 scaled by (ε⁻¹/ε⁻¹_onset)^{1/4}), starting with k = −1, 0, 1 and walking away from the
 end that holds the minimum until it is interior (bracketed); N* is the vertex of the
 parabola through the minimum and its two chain neighbours in ln m. A sector that does not
-wrinkle has ΔE = 0; a failed run is left out (its row says why).
+wrinkle has ΔE = 0; a failed run is left out (its row says why). On several workers a
+walking round adds two chain points, and a worker left free while the round's slowest run
+still goes on starts the next chain point early once the finished runs already fix the
+walk's direction and the answer is that of waiting (ΔE unimodal in m:
+:meth:`Scan._speculate`). Which sectors a scan runs can still depend on the order its runs
+finish in (the walk adds two points per round on several workers); N* is bracketed by the
+same rule either way.
 
 When the case has a continuation section, the branch born at the onset (critical m of the
 1D stability at the bisected onset) is followed on its own sector too: the path-followed
@@ -63,6 +69,7 @@ class ScanOptions:
     allow_coarse: bool = False
     fresh: bool = False
     ahead: int = 1                 # chain points added per walking round
+    speculate: int = 0             # slots: a free one runs the next chain point early
     state: bool = True             # run (or copy) the state at N*
     path_followed: bool = True
 
@@ -179,7 +186,7 @@ class Scan:
         self.log(f"  {self.label}: m = {m:4d} ({', '.join(self.roles[m])}): "
                  f"{summary.get('status')}" + _gain_text(self.rows[m]))
         if self.outstanding:
-            return []
+            return self._issue(self._speculate())
         return self._advance()
 
     # ------------------------------------------------------------------ the algorithm
@@ -298,6 +305,54 @@ class Scan:
                 if not self.child.done:
                     return new
         self._finish()
+        return []
+
+    def _speculate(self) -> list[RunTask]:
+        """The next chain point, issued while other runs of the round still go on.
+
+        Only with a free slot (``opts.speculate`` > outstanding runs), and only where the
+        answer cannot differ from the walk that waits for the round (:meth:`_walk`):
+        reading the chain from one edge inward, the finished consecutive points
+        (own-sector samples, no failure) put the edge strictly lowest, so for ΔE unimodal
+        in m the minimum lies beyond the edge whatever the running points give.
+        Downward that holds with chain points still running above: they, or a harmonic
+        k·m they may switch to, lie higher still. Upward it holds only when no chain
+        point is running: a lower sector that comes back on a harmonic would sample a
+        number near the new point and could change the bracketing trio. So a slow
+        path-followed run, or the slow wide sectors above a downward walk, no longer
+        hold a free worker idle.
+        """
+        if self._phase != "bracket" or len(self.outstanding) >= self.opts.speculate or \
+                len(self.chain) >= self.opts.max_points:
+            return []
+        known: dict[int, float | None] = {}
+        for k, m in self.chain.items():
+            r = self.rows.get(m)
+            if r is not None and (r["_dE"] is None or r["sampled_number"] != m):
+                return []             # a failure or a harmonic: the round decides
+            known[k] = None if r is None else float(r["_dE"])
+        ks = sorted(self.chain)
+        chain_running = any(v is None for v in known.values())
+        for direction, inward in ((-1, ks), (+1, ks[::-1])):
+            if direction > 0 and chain_running:
+                continue
+            vals = []
+            for k in inward:
+                if known[k] is None:
+                    break
+                vals.append(known[k])
+            if len(vals) >= 2 and vals[0] < min(vals[1:]):
+                k_new = inward[0] + direction
+                m = chain_m(self.m0, self.opts.ratio, k_new)
+                if m is None or k_new in self.chain:
+                    return []
+                self.chain[k_new] = m
+                task = self._point(m, "chain")
+                if task is not None:
+                    self.log(f"  {self.label}: m = {m:4d} (chain) started early: the "
+                             f"lowest energy so far is at the chain's edge m = "
+                             f"{self.chain[inward[0]]}")
+                return [task] if task is not None else []
         return []
 
     def _walk(self) -> list[RunTask]:
@@ -424,8 +479,9 @@ def run_scan(case: dict[str, Any], out: Path, executor: Any,
              log: Callable[[str], None] = print) -> dict[str, Any]:
     """Run the scan of ``case`` (a case dict) into ``out`` on ``executor``
     (:mod:`fvkfem.studies.executor`); returns its summary (also in ``out/summary.json``)."""
-    if executor.slots > 1 and options.ahead == 1:
-        options = replace(options, ahead=2)
+    if executor.slots > 1:
+        options = replace(options, ahead=2 if options.ahead == 1 else options.ahead,
+                          speculate=options.speculate or executor.slots)
     sc = Scan(case, out, options, log=log)
     counter = {"runs": 0}
 

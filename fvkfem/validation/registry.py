@@ -40,6 +40,7 @@ REGISTERED: tuple[str, ...] = (
     "tft_centred_drop",
     "tft_lame_annulus",
     "tft_convergence",
+    "drops_two_tft",
 )
 
 VALIDATION_DIR = Path(__file__).resolve().parents[2] / "validation"

@@ -22,7 +22,7 @@ from typing import Any, Callable
 import numpy as np
 
 from fvkfem.errors import InputError, NumericalError
-from fvkfem.io.results import _jsonable, atomic_write_text, save_npz, write_json
+from fvkfem.io.results import atomic_write_text, jsonable, save_npz, write_json
 from fvkfem.numerics.context import Observer
 
 
@@ -294,7 +294,7 @@ class Checkpoints(Observer):
                 "mesh_key": self.mesh_key, "mesh_fingerprint": self.mesh_fingerprint,
                 "dofs": self.dofs, "parameter": self.parameter, "steps": self.steps,
                 "events": self.events, "state": state}
-        save_npz(self.dir / name, x=x, meta=np.array(json.dumps(_jsonable(meta))), **arrays)
+        save_npz(self.dir / name, x=x, meta=np.array(json.dumps(jsonable(meta))), **arrays)
         self.files = self.files[:self.n] + [{"name": name,
                                              "sha256": _sha256(self.dir / name)}]
         write_json(self.dir / "manifest.json", {

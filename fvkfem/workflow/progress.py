@@ -9,7 +9,8 @@
 * on a terminal the continuation is also a progress bar (tqdm, on stderr); in logs and
   CI (no terminal) only the plain lines, which go to ``run.log`` as well.
 
-``fvkfem run --quiet`` runs without it.
+``fvkfem run --quiet`` and the runs of a study print nothing; the plain lines still go
+to their ``run.log`` (so a scan point can be followed with ``tail -f``).
 """
 
 from __future__ import annotations

@@ -19,12 +19,23 @@ PLAN = {"status": "ok", "eps_end": 1e3, "eps_start": 5e2, "wrinkled": True,
         "m_estimate": 22, "path_followed": True, "evaluations": []}
 
 
-def _summary(m: int, n0: float, status: str = "ok", n: int | None = None) -> dict:
+def _parabola(n: int, n0: float) -> float:
+    return 1e-3 * (math.log(n) - math.log(n0)) ** 2 - 1e-4
+
+
+def _skewed(n: int, n0: float) -> float:
+    """Unimodal but not a parabola in ln m: another trio gives another vertex."""
+    x = math.log(n) - math.log(n0)
+    return 1e-3 * (x * x + 0.8 * x ** 3 if x > -0.6 else 0.1) - 1e-4
+
+
+def _summary(m: int, n0: float, status: str = "ok", n: int | None = None,
+             curve=_parabola) -> dict:
     """A run on the sector 360/m whose state has n wrinkles (default m)."""
     if status != "ok":
         return {"status": status, "reason": "ConvergenceError: synthetic", "scene": {}}
     n = m if n is None else n
-    dE_full = 1e-3 * (math.log(n) - math.log(n0)) ** 2 - 1e-4
+    dE_full = curve(n, n0)
     e_ax = 1.0
     return {"status": "ok", "reason": None, "sector_deg": 360.0 / m, "dofs": 1000 * m,
             "wall_time_s": 1.0, "scene": {"Y": 2.0, "length_scale": 1e-3,
@@ -171,3 +182,78 @@ def test_harmonics_below_the_minimum_stop_the_walk(tmp_path):
     s = scan.summary
     assert s["bracketed"] is False and "harmonic" in s["diagnostics"][0]
 
+
+
+def _drive_out_of_order(scan: Scan, n0: float, lagging, numbers=None
+                        ) -> tuple[list[int], list[int]]:
+    """Like a pool of workers where the runs ``lagging(m)`` are slow: every other
+    outstanding run completes first. ``numbers``: m -> the wrinkle number that sector's run
+    comes back with (a harmonic), default m. Returns (asked, the m issued while another
+    run was still outstanding)."""
+    numbers = numbers or {}
+    asked, early, pending = [], [], list(scan.start())
+    m_of = lambda t: int(t.label.rsplit("/m", 1)[1])      # noqa: E731
+    while pending:
+        t = next((x for x in pending if not lagging(m_of(x))), pending[0])
+        pending.remove(t)
+        m = m_of(t)
+        asked.append(m)
+        new = scan.feed(t, _summary(m, n0, n=numbers.get(m), curve=_skewed))
+        if pending and new:
+            early += [m_of(x) for x in new]
+        pending += new
+    return asked, early
+
+
+def _waiting(tmp_path, name, n0, m0, numbers=None):
+    sc = Scan({"name": name}, tmp_path / name, ScanOptions(m0=m0, ahead=2, max_points=12),
+              plan=PLAN, log=lambda s: None)
+    _drive_out_of_order(sc, n0, lambda m: False, numbers)
+    return sc.summary
+
+
+@pytest.mark.parametrize("n0,m0,lagging", [
+    (38.6, 22, lambda m: m == 21),       # upward; the slow run is the path-followed one
+    (9.0, 22, lambda m: m >= 22),        # downward; the sectors above the edge lag
+])
+def test_a_free_slot_runs_the_next_chain_point_early_with_the_same_answer(
+        tmp_path, n0, m0, lagging):
+    """The minimum beyond the chain's edge: the next chain point starts while a slow run
+    still goes on, and the bracketing trio and N* are those of the walk that waits."""
+    serial = _waiting(tmp_path, "s", n0, m0)
+    par = Scan({"name": "p"}, tmp_path / "p",
+               ScanOptions(m0=m0, ahead=2, max_points=12, speculate=2), plan=PLAN,
+               log=lambda s: None)
+    asked, early = _drive_out_of_order(par, n0, lagging)
+    assert early, "no chain point was started early"
+    assert par.summary["bracket"]["number"] == serial["bracket"]["number"]
+    assert par.summary["preferred_number"] == pytest.approx(serial["preferred_number"],
+                                                            rel=1e-12)
+    assert len(asked) == len(set(asked))
+
+
+def test_no_early_upward_point_while_a_lower_sector_may_return_a_harmonic(tmp_path):
+    """Upward walk, the lowest chain sector (m = 18) slow and coming back on its harmonic
+    36: starting m = 34 early would bracket with 34 instead of 36. Nothing starts early,
+    and the trio is that of the walk that waits."""
+    numbers = {18: 36}
+    serial = _waiting(tmp_path, "s", 29.0, 22, numbers)
+    par = Scan({"name": "p"}, tmp_path / "p",
+               ScanOptions(m0=22, ahead=2, max_points=12, speculate=2), plan=PLAN,
+               log=lambda s: None)
+    _, early = _drive_out_of_order(par, 29.0, lambda m: m == 18, numbers)
+    assert early == []
+    assert par.summary["bracket"]["number"] == serial["bracket"]["number"]
+
+
+def test_no_early_point_when_the_running_points_can_still_turn_the_walk(tmp_path):
+    """Minimum inside the first round (N0 = m0): nothing is known to be at an edge, and
+    without free slots (speculate = 0) nothing starts early at all."""
+    sc = Scan({"name": "i"}, tmp_path / "i", ScanOptions(m0=22, speculate=2), plan=PLAN,
+              log=lambda s: None)
+    _, early = _drive_out_of_order(sc, 22.0, lambda m: m == 18)
+    assert early == [] and sc.summary["bracketed"]
+    sc0 = Scan({"name": "z"}, tmp_path / "z", ScanOptions(m0=22, speculate=0), plan=PLAN,
+               log=lambda s: None)
+    _, early0 = _drive_out_of_order(sc0, 38.6, lambda m: m == 21)
+    assert early0 == []

@@ -29,11 +29,14 @@ def test_close_drops_shrink_each_others_zone_far_drops_tend_to_the_single_drop(t
     zone is within 6 % of the centred drop's and at least 4x closer to it than at 3 R;
     against the drop alone at the same place (which removes the sheet's part: 0.6 %
     for a drop 6 R off the centre of the clamped disc) it is 3.0 % short when written
-    (asserted: < 4 % and 4x less than at 3 R). That remainder is not explained yet: the
-    full study (d/R = 2.5..12) has L_O -1.5, -2.8, -3.0 % at d/R = 6, 8, 12 against the
-    drop alone, whose own series is smooth to 0.5 % (so not mesh noise of that size);
-    a shared effect of two drops on one clamped sheet is the suspect. T_I moves by < 2 %
-    at both. The mirror-image drops agree to 1 %."""
+    (asserted: < 4 % and 4x less than at 3 R). That remainder is the other drop's far
+    field: it raises the clamped sheet's isotropic background tension by
+    ΔA = T∞ − T_pre (4.5 % of T∞ here; fvkfem.studies.drops.background_rise, from the
+    axisymmetric theory), which does not fade with d on a finite clamped sheet. The drop
+    alone with its pretension raised by ΔA (a second computation, same solver) gives the
+    pair's L_O at d = 12 R to 0.53 % when written (asserted: < 1.5 % and 3x closer than
+    the plain lone drop); at d = 3 R it does not (> 10 %): there the zones interact.
+    T_I moves by < 2 % at both. The mirror-image drops agree to 1 %."""
     close, far = table.rows
     single = table.single_tension_field
     dev_close = close.L_O / single["L_O"] - 1.0
@@ -43,6 +46,10 @@ def test_close_drops_shrink_each_others_zone_far_drops_tend_to_the_single_drop(t
     alone_close = close.L_O / close.alone["L_O"] - 1.0
     alone_far = far.L_O / far.alone["L_O"] - 1.0
     assert abs(alone_far) < 0.04 and abs(alone_far) < 0.25 * abs(alone_close)
+    loaded_far = far.L_O / far.alone_loaded["L_O"] - 1.0
+    loaded_close = close.L_O / close.alone_loaded["L_O"] - 1.0
+    assert abs(loaded_far) < 0.015 and abs(loaded_far) < abs(alone_far) / 3.0
+    assert loaded_close < -0.10
     for r in (close, far):
         assert r.T_I == pytest.approx(single["T_I"], rel=0.02)
         assert r.asymmetry < 0.01

@@ -1,0 +1,99 @@
+"""The two-drop validation case's pieces (fvkfem.validation.checks_drops).
+
+References: the bendability ε⁻¹ = γR²/B and Y = E t are definitions (design.md), read
+back by the package's Scene; the rate fit is checked on data built with a known exponent.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fvkfem.case.loader import parse_case
+from fvkfem.case.scene import Scene
+from fvkfem.validation import checks_drops as cd
+from fvkfem.validation.registry import load_case
+
+
+@pytest.fixture(scope="module")
+def prm():
+    return load_case("drops_two_tft").params["scene"]
+
+
+@pytest.mark.parametrize("eps_inv", [3e2, 1e3, 3e3])
+def test_case_has_the_bendability_at_fixed_Y(prm, eps_inv):
+    c = cd.two_drop_case(prm, eps_inv, refinement=1.0, name="t")
+    sc = Scene.from_case(parse_case(c))           # a valid case: the schema accepts it
+    assert sc.bendability == pytest.approx(eps_inv, rel=1e-12)
+    Y0 = float(prm["young_modulus"]) * float(prm["thickness"])
+    assert c["sheet"]["young_modulus"] * c["sheet"]["thickness"] == pytest.approx(Y0, rel=1e-12)
+    xs = sorted(d["center"][0] for d in c["drops"])
+    assert xs[1] - xs[0] == pytest.approx(float(prm["separation"]))
+    assert c["continuation"]["start"] < eps_inv
+
+
+def test_bendability_must_be_positive(prm):
+    with pytest.raises(ValueError, match="bendability"):
+        cd.with_bendability(cd.two_drop_case(prm, 1e3, refinement=1.0, name="t"), 0.0)
+
+
+def _summary(values):
+    return {"status": "ok", "drops": [
+        {"index": k, "wrinkles": {"number": 20},
+         "errors": {"vs_tension_field_2d": {"T_I": 0.01, "phi": 0.01, **v}}}
+        for k, v in enumerate(values)]}
+
+
+def test_rate_table_recovers_a_known_exponent_and_applies_the_bounds():
+    eps = np.array([3e2, 1e3, 3e3])
+    per = []
+    for e in eps:
+        v = {q: 0.3 * (e / 3e2) ** -0.5 for q in cd.QUANTITIES}
+        per.append(cd.drop_errors(_summary([v, v])))
+    bounds = {q: 0.2 for q in cd.QUANTITIES}
+    rows, ok = cd._rate_table(eps, per, (0.2, 1.0), bounds)
+    assert ok and len(rows) == 2 * len(cd.QUANTITIES)
+    assert all(r["fitted p (|err| ~ eps^p)"] == pytest.approx(0.5, abs=1e-12) for r in rows)
+    # the same data fail a tighter bound at the largest eps^-1 (0.3/sqrt(10) = 0.095) ...
+    _, ok_tight = cd._rate_table(eps, per, (0.2, 1.0), {q: 0.05 for q in cd.QUANTITIES})
+    assert not ok_tight
+    # ... and a window that excludes 1/2
+    _, ok_window = cd._rate_table(eps, per, (0.6, 1.0), bounds)
+    assert not ok_window
+
+
+def test_rate_table_fails_on_a_missing_value():
+    eps = np.array([3e2, 1e3, 3e3])
+    v = {q: 0.1 for q in cd.QUANTITIES}
+    w = dict(v, hoop_mean_over_S=None)
+    per = [cd.drop_errors(_summary([v, v])), cd.drop_errors(_summary([w, v])),
+           cd.drop_errors(_summary([v, v]))]
+    rows, ok = cd._rate_table(eps, per, (0.0, 1.0), {q: 1.0 for q in cd.QUANTITIES})
+    assert not ok
+    bad = [r for r in rows if not r["pass"]]
+    assert [(r["drop"], r["quantity"]) for r in bad] == [(1, "hoop_mean_over_S")]
+    assert math.isnan(bad[0]["fitted p (|err| ~ eps^p)"])
+
+
+def test_check_reports_a_run_without_tension_field_errors_and_does_not_crash(
+        tmp_path, monkeypatch):
+    """A run that ends ok but whose drops carry no comparison (e.g. no wrinkled zone in the
+    tension field): the check fails with its table, and draws what it has."""
+    monkeypatch.setenv("FVKFEM_CACHE", str(tmp_path / "cache"))
+    good = {q: 0.1 for q in cd.QUANTITIES}
+    calls = []
+
+    def fake_run(text, folder, **kw):
+        calls.append(folder)
+        vals = [good, dict(good, L_I_stress_mean_abs=None)] if len(calls) == 2 else [good, good]
+        return {**_summary(vals), "dofs": 10, "wall_time_s": 1.0}
+
+    monkeypatch.setattr(cd, "run_folder", fake_run)
+    case = load_case("drops_two_tft")
+    res = cd.check_two_drops_tft(case, quick=False, figdir=tmp_path / "fig")
+    assert len(calls) == 3 and res.passed is False
+    bad = [r for r in res.measured["rates"] if not r["pass"]]
+    assert any(r["drop"] == 2 and r["quantity"] == "L_I_stress_mean_abs" for r in bad)
+    assert all(r["drop"] in (1, 2) for r in res.measured["rows"])
