@@ -208,9 +208,11 @@ def point_record(summary: dict[str, Any]) -> dict[str, Any]:
         "hoop_axisym_mean": hoop.get("axisymmetric_mean_over_S"),
         "hoop_axisym_min": hoop.get("axisymmetric_min_over_S"),
         "switched": sw is not None,
-        "dE_full": None if sw is None else
+        # no ΔE where the end-point's unwrinkled state was not reached (energy_gain)
+        "dE_full": None if sw is None or sw.get("energy_axisymmetric") is None else
         (sw["energy_wrinkled"] - sw["energy_axisymmetric"]) * copies,
-        "E_axisym_full": None if sw is None else sw["energy_axisymmetric"] * copies,
+        "E_axisym_full": None if sw is None or sw.get("energy_axisymmetric") is None
+        else sw["energy_axisymmetric"] * copies,
     }
     return rec
 

@@ -24,13 +24,14 @@ from fvkfem.analysis.measure import mode_classifier, sampling_annulus, wrinkle_m
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.case.parameters import PARAMETERS
 from fvkfem.case.scene import Scene
+from fvkfem.errors import ConvergenceError
 from fvkfem.fem import FvKProblem
 from fvkfem.io.results import RunRecord
 from fvkfem.numerics.arclength import ArclengthState, pseudo_arclength
 from fvkfem.numerics.bendability import PathResume, PathStep, bendability_path
 from fvkfem.numerics.branch import branch_switch, switch_amplitude
 from fvkfem.numerics.context import SolverContext
-from fvkfem.numerics.continuation import equilibrium
+from fvkfem.numerics.continuation import equilibrium, natural_parameter
 from fvkfem.numerics.stability import problem_stability
 
 from .checkpoints import Checkpoints, clean_events
@@ -128,7 +129,8 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
     events = ckpt.events
     if any(e.get("event") == "onset" for e in events) and not any(
             e.get("event") == "energy gain" for e in events):
-        events.append(energy_gain(P, x, scene, ref, ctx, rec, eps_end))
+        events.append(energy_gain(P, x, scene, ref, ctx, rec, eps_end,
+                                  eps_stable=float(cont["start"])))
     iters = [s["iterations"] for s in steps]
     last = steps[-1] if steps else {}
     onset = next((e for e in events if e.get("event") == "onset"), None)
@@ -149,23 +151,62 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
 
 
 def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
-                ctx: SolverContext, rec: RunRecord, eps_end: float) -> dict:
+                ctx: SolverContext, rec: RunRecord, eps_end: float, *,
+                eps_stable: float | None = None) -> dict:
     """The wrinkling energy gain at the end of a path: E(wrinkled) − E(axisymmetric).
 
-    The axisymmetric state at ε⁻¹ = ``eps_end`` is solved on the same mesh (Newton from
-    the 1D solution at that bendability), so the difference removes the discretisation
-    error common to both states, as at the branch switch.
+    The axisymmetric (unwrinkled) state at ε⁻¹ = ``eps_end`` is solved on the same mesh,
+    so the difference removes the discretisation error common to both states, as at the
+    branch switch: Newton from the 1D solution at that bendability (from the flat or
+    projected start where no 1D theory exists). Far past the onset of a scene without
+    one (two drops) that Newton can fail; then the unwrinkled branch is followed instead
+    from ``eps_stable`` (the path's stable start) in the bending modulus D to
+    D(``eps_end``), Newton at each step (:func:`~fvkfem.numerics.continuation.
+    natural_parameter`, on a context of its own so the path's checkpoints stay the
+    path's). If that fails too, the event has ``energy_axisymmetric`` None and says why
+    (a diagnostic too): the wrinkled state and its analysis stand, only ΔE is missing.
     """
     if eps_end == scene.bendability:
         axisym = lambda: ref.solutions.at()                       # noqa: E731
     else:
         axisym = lambda: ref.solutions.at("bending_modulus", scene.B_at(eps_end))  # noqa: E731
-    res = equilibrium(P, _start(P, scene, rec, axisym), ctx)
-    e_ax, e_w = float(P.energy(res.x)), float(P.energy(x))
+    e_w = float(P.energy(x))
+    try:
+        res = equilibrium(P, _start(P, scene, rec, axisym), ctx)
+        x_ax, iterations = res.x, res.iterations
+    except ConvergenceError as exc:
+        if eps_stable is None or not eps_stable < eps_end:
+            return _no_energy_gain(P, scene, rec, eps_end, e_w, exc)
+        rec.log(f"energy gain: Newton did not reach the unwrinkled state at eps^-1 = "
+                f"{eps_end:.4g} from its start ({exc}); following the unwrinkled branch "
+                f"from eps^-1 = {eps_stable:.4g} in the bending modulus instead")
+        own = SolverContext(ctx.backend, log=rec.log)
+        try:
+            P.set_param("D", scene.D_at(eps_stable))
+            x0 = equilibrium(P, _start(P, scene, rec, lambda: ref.solutions.at(
+                "bending_modulus", scene.B_at(eps_stable))), own).x
+            path = natural_parameter(P, x0, own, param="D", start=scene.D_at(eps_stable),
+                                     target=scene.D_at(eps_end), max_steps=60)
+        except ConvergenceError as exc2:
+            return _no_energy_gain(P, scene, rec, eps_end, e_w, exc2)
+        x_ax, iterations = path.x, int(sum(s["iterations"] for s in path.steps))
+    e_ax = float(P.energy(x_ax))
     rec.log(f"energy gain of wrinkling at eps^-1 = {eps_end:.4g}: "
             f"{e_w - e_ax:.6e} ({(e_w - e_ax) / abs(e_ax):+.3e} relative)")
     return {"event": "energy gain", "eps_inv": float(eps_end), "energy_axisymmetric": e_ax,
-            "energy_wrinkled": e_w, "axisymmetric_newton_iterations": res.iterations}
+            "energy_wrinkled": e_w, "axisymmetric_newton_iterations": iterations}
+
+
+def _no_energy_gain(P: FvKProblem, scene: Scene, rec: RunRecord, eps_end: float, e_w: float,
+                    exc: Exception) -> dict:
+    """The energy-gain event when the unwrinkled state was not reached (see energy_gain)."""
+    P.set_param("D", scene.D_at(eps_end))
+    why = (f"the unwrinkled state at eps^-1 = {eps_end:.4g} was not reached on this mesh "
+           f"({exc})")
+    rec.diagnose(f"energy gain of wrinkling not computed: {why}; the wrinkled state and "
+                 "its analysis are unaffected")
+    return {"event": "energy gain", "eps_inv": float(eps_end), "energy_axisymmetric": None,
+            "energy_wrinkled": e_w, "not_computed": why}
 
 
 def load_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,

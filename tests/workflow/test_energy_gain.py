@@ -1,0 +1,86 @@
+"""The wrinkling energy gain at the end of a bendability path when Newton cannot reach the
+unwrinkled state directly (fvkfem.workflow.solve.energy_gain).
+
+Seen on two drops far past their onset (eps^-1 = 300, onset 102): Newton from the flat
+start stalled at |R| ~ 1e-5 after 30 iterations and the whole run ended failed after
+28 minutes. The fallback follows the unwrinkled branch from the path's stable start in
+the bending modulus. Reference: the direct Newton solve of the same state on the same
+mesh (a second method reaching the same equilibrium); where both fail, the run still ends
+ok with the wrinkled state analysed and the gain reported as not computed.
+
+Scene: the quickstart drop (eps^-1 = 1e3, continued from 5e2 over the onset near 805) on
+a coarse mesh (refinement 0.5, --allow-coarse), so the path is short.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from fvkfem.errors import ConvergenceError
+from fvkfem.pipeline import run
+from fvkfem.workflow import solve
+
+CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+
+
+def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
+    """The quickstart at refinement 0.5; ``fail``: how many equilibrium solves inside the
+    end-of-path energy gain are made to fail (1: the direct Newton; 2: also the start of
+    the fallback)."""
+    if fail:
+        real_eq, real_gain = solve.equilibrium, solve.energy_gain
+        left = {"n": 0}
+
+        def eq(*a, **k):
+            if left["n"]:
+                left["n"] -= 1
+                raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
+            return real_eq(*a, **k)
+
+        def gain(*a, **k):
+            left["n"] = fail
+            return real_gain(*a, **k)
+
+        monkeypatch.setattr(solve, "equilibrium", eq)
+        monkeypatch.setattr(solve, "energy_gain", gain)
+    case = yaml.safe_load(CASE.read_text())
+    case["discretization"]["refinement"] = 0.5
+    case["output"] = {"fields": False, "pictures": False}
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(case))
+    return run(path, tmp_path / name, verbose=False, allow_coarse=True)
+
+
+@pytest.fixture(scope="module")
+def direct(tmp_path_factory):
+    return _run(tmp_path_factory.mktemp("direct"), "direct")
+
+
+def _gain(s: dict) -> dict:
+    return next(e for e in s["events"] if e["event"] == "energy gain")
+
+
+def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeypatch):
+    s = _run(tmp_path, "fallback", monkeypatch, fail=1)
+    assert s["status"] == "ok" and direct["status"] == "ok"
+    g, g0 = _gain(s), _gain(direct)
+    assert g0["energy_axisymmetric"] is not None
+    assert g["energy_axisymmetric"] == pytest.approx(g0["energy_axisymmetric"], rel=1e-9)
+    assert g["energy_wrinkled"] == g0["energy_wrinkled"]
+    assert g["energy_wrinkled"] < g["energy_axisymmetric"]
+    log = (tmp_path / "fallback" / "run.log").read_text()
+    assert "following the unwrinkled branch" in log
+
+
+def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monkeypatch):
+    s = _run(tmp_path, "nogain", monkeypatch, fail=2)
+    assert s["status"] == "ok"
+    g = _gain(s)
+    assert g["energy_axisymmetric"] is None and "not reached" in g["not_computed"]
+    assert g["energy_wrinkled"] == _gain(direct)["energy_wrinkled"]
+    assert any("energy gain of wrinkling not computed" in d for d in s["diagnostics"])
+    assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
+    assert s["T_I"] == pytest.approx(direct["T_I"], rel=1e-12)
