@@ -9,7 +9,8 @@ mesh (a second method reaching the same equilibrium); where both fail, the run s
 ok with the wrinkled state analysed and the gain reported as not computed.
 
 Scene: the quickstart drop (eps^-1 = 1e3, continued from 5e2 over the onset near 805) on
-a coarse mesh (refinement 0.5, --allow-coarse), so the path is short.
+a coarse mesh (refinement 0.4, --allow-coarse), continued from eps^-1 = 700, so the path
+is short.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 
 
 def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
-    """The quickstart at refinement 0.5; ``fail``: how many equilibrium solves inside the
+    """The quickstart at refinement 0.4 from eps^-1 = 700; ``fail``: how many equilibrium solves inside the
     end-of-path energy gain are made to fail (1: the direct Newton; 2: also the start of
     the fallback)."""
     if fail:
@@ -47,7 +48,8 @@ def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
         monkeypatch.setattr(solve, "equilibrium", eq)
         monkeypatch.setattr(solve, "energy_gain", gain)
     case = yaml.safe_load(CASE.read_text())
-    case["discretization"]["refinement"] = 0.5
+    case["discretization"]["refinement"] = 0.4
+    case["continuation"]["start"] = 7.0e2        # just below the onset (~805): a short path
     case["output"] = {"fields": False, "pictures": False}
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(case))
