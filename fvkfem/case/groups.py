@@ -101,7 +101,6 @@ def with_groups(case: Mapping[str, Any], changes: Mapping[str, float], *,
     grp = {**groups_of(case), **{n: float(v) for n, v in changes.items()}}
     sheet = out["sheet"]
     Y, _ = _bending(sheet)
-    nu = float(sheet["poisson_ratio"])
     okey = _outer_key(case)
     if k == "drop":
         d = out["drops"][0]
@@ -119,6 +118,14 @@ def with_groups(case: Mapping[str, Any], changes: Mapping[str, float], *,
         out["boundary"]["outer"][okey] = T_in / grp["tension_ratio"]
         B = T_in * R_in**2 / grp["bendability"]
         sheet["radius"] = grp["R_out_over_R"] * R_in
+    set_bending_modulus(sheet, B)
+    return out
+
+
+def set_bending_modulus(sheet: dict[str, Any], B: float) -> None:
+    """Set a sheet's B = E t³/(12(1−ν²)) in place, Y = E t and ν kept:
+    t = (12(1−ν²)B/Y)^{1/2}, E = Y/t."""
+    Y, _ = _bending(sheet)
+    nu = float(sheet["poisson_ratio"])
     t = math.sqrt(12.0 * (1.0 - nu**2) * B / Y)
     sheet["thickness"], sheet["young_modulus"] = t, Y / t
-    return out

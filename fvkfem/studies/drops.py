@@ -123,11 +123,16 @@ def _rel(a: float | None, b: float | None) -> float:
 def single_drop_theory(scene: Scene) -> dict[str, float]:
     """The axisymmetric leading-order tension field of one centred drop on ``scene``'s
     sheet (SI)."""
-    d = scene.drops[0]
-    sd = SheetDrop(scene.young_modulus, scene.thickness, scene.nu, d.gamma, d.contact_angle,
-                   R=d.radius, R_out=scene.outer_radius)
-    p = predict(sd, T_pre=scene.outer_tension).to_dict()
+    p = predict(_sheet_drop(scene), T_pre=scene.outer_tension).to_dict()
     return {k: p[k] for k in ("T_I", "T_O", "L_I", "L_O", "tau_bar_inf")}
+
+
+def _sheet_drop(scene: Scene) -> SheetDrop:
+    """The axisymmetric theory's description of ``scene``'s first drop, centred on its
+    sheet."""
+    d = scene.drops[0]
+    return SheetDrop(scene.young_modulus, scene.thickness, scene.nu, d.gamma,
+                     d.contact_angle, R=d.radius, R_out=scene.outer_radius)
 
 
 def background_rise(scene: Scene) -> float:
@@ -140,10 +145,7 @@ def background_rise(scene: Scene) -> float:
     deviatoric B/r² part averages out around it to first order). On a clamped sheet this
     does not fade with the separation d, only with R/R_out.
     """
-    d = scene.drops[0]
-    sd = SheetDrop(scene.young_modulus, scene.thickness, scene.nu, d.gamma, d.contact_angle,
-                   R=d.radius, R_out=scene.outer_radius)
-    p = predict(sd, T_pre=scene.outer_tension)
+    p = predict(_sheet_drop(scene), T_pre=scene.outer_tension)
     return float(p.T_inf) - float(scene.outer_tension)
 
 

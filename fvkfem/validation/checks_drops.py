@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from fvkfem.case.groups import set_bending_modulus
 from fvkfem.studies.runs import run_folder
 from fvkfem.validation.checks_fem import fit_rate
 from fvkfem.validation.checks_wrinkles import _p, _plt, _workdir
@@ -53,13 +54,9 @@ def with_bendability(case: dict[str, Any], eps_inv: float) -> dict[str, Any]:
     if not eps_inv > 0:
         raise ValueError(f"bendability must be > 0, got {eps_inv!r}")
     c = copy.deepcopy(case)
-    sheet, drop = c["sheet"], c["drops"][0]
-    E, t, nu = float(sheet["young_modulus"]), float(sheet["thickness"]), \
-        float(sheet["poisson_ratio"])
-    Y = E * t
-    B = float(drop["surface_tension"]) * float(drop["radius"]) ** 2 / float(eps_inv)
-    t_new = math.sqrt(12.0 * (1.0 - nu**2) * B / Y)
-    sheet["thickness"], sheet["young_modulus"] = t_new, Y / t_new
+    drop = c["drops"][0]
+    set_bending_modulus(c["sheet"], float(drop["surface_tension"])
+                        * float(drop["radius"]) ** 2 / float(eps_inv))
     return c
 
 
@@ -156,7 +153,7 @@ def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
                           "N": d.get("N"), "T_I err": d.get("T_I err"),
                           **{q: d.get(q) for q in QUANTITIES}, "DOFs": s.get("dofs"),
                           "wall s": s.get("wall_time_s"), "reason": s.get("reason")})
-    all_ok = all(s.get("status") == "ok" and len(drop_errors(s)) == 2 for s in runs)
+    all_ok = all(s.get("status") == "ok" and len(d) == 2 for s, d in zip(runs, per_drop))
     e_arr = np.array(eps)
     if all_ok:
         rates, ok = _rate_table(e_arr, per_drop, window, bounds)  # type: ignore[arg-type]
