@@ -140,6 +140,11 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
         x_prev, s_prev = resume.x_prev, resume.s_prev
         problem.set_param("D", D_of_eps(10.0**s))
 
+    # one PARDISO handle for every Newton of the path: the tangent's sparsity pattern is
+    # fixed, so its symbolic analysis (ordering) is done once, not once per step (at 2.1e5
+    # DOFs a first factorisation took 7.4 s, a repeated one 4.9 s)
+    solver = ctx.linear_solver()
+
     def add_event(ev: dict) -> None:
         events.append(ev)
         ctx.event(ev)
@@ -149,7 +154,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
         t0 = time.perf_counter()
         if branch == "axisymmetric":
             try:
-                res = newton(problem, xg, ctx)
+                res = newton(problem, xg, ctx, linear_solver=solver)
                 method = "newton"
                 if monitor_stability and getattr(res, "inertia", None) is None:
                     # converged without factorising (0 iterations: e.g. the flat Lamé
@@ -164,7 +169,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 method = "energy-descent"
         else:
             try:
-                res = newton(problem, xg, ctx, max_iter=15)
+                res = newton(problem, xg, ctx, max_iter=15, linear_solver=solver)
                 method = "newton"
             except ConvergenceError:
                 # the predictor was too far for Newton: a shorter step first (the outer

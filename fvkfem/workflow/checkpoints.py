@@ -156,6 +156,15 @@ class Checkpoints(Observer):
         scalars, arrays = self._state_dict(state)
         self.save(x, scalars, {k: v for k, v in arrays.items() if v is not None})
 
+    def state_at(self, index: int) -> np.ndarray | None:
+        """``x`` of checkpointed step ``index``, verified against the manifest's checksum;
+        None if that step's file is missing or damaged (the caller does without it)."""
+        if not 0 <= index < self.n:
+            return None
+        sha = self.files[index].get("sha256") if index < len(self.files) else None
+        got = self._read_step(index, sha)
+        return None if isinstance(got, str) else got[1]["x"]
+
     @property
     def last_step(self) -> int | None:
         """Index of the last checkpointed step (None: none yet)."""

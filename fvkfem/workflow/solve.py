@@ -30,7 +30,7 @@ from fvkfem.io.results import RunRecord
 from fvkfem.numerics.arclength import ArclengthState, pseudo_arclength
 from fvkfem.numerics.bendability import PathResume, PathStep, bendability_path
 from fvkfem.numerics.branch import branch_switch, switch_amplitude
-from fvkfem.numerics.context import SolverContext
+from fvkfem.numerics.context import Observer, SolverContext
 from fvkfem.numerics.continuation import equilibrium, natural_parameter
 from fvkfem.numerics.stability import problem_stability
 
@@ -130,7 +130,8 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
     if any(e.get("event") == "onset" for e in events) and not any(
             e.get("event") == "energy gain" for e in events):
         events.append(energy_gain(P, x, scene, ref, ctx, rec, eps_end,
-                                  eps_stable=float(cont["start"])))
+                                  eps_stable=float(cont["start"]),
+                                  unwrinkled=_last_unwrinkled(ckpt)))
     iters = [s["iterations"] for s in steps]
     last = steps[-1] if steps else {}
     onset = next((e for e in events if e.get("event") == "onset"), None)
@@ -150,9 +151,37 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
     return x, [PathStep(**d) for d in steps]
 
 
+def _last_unwrinkled(ckpt: Checkpoints) -> tuple[float, np.ndarray] | None:
+    """(ε⁻¹, x) of the path's last checkpointed unwrinkled step (just below the onset), or
+    None (no such step, or its file is damaged)."""
+    for i in range(len(ckpt.steps) - 1, -1, -1):
+        if ckpt.steps[i].get("branch") == "axisymmetric":
+            x = ckpt.state_at(i)
+            return None if x is None else (float(ckpt.steps[i]["eps_inv"]), x)
+    return None
+
+
+class _BranchProgress(Observer):
+    """Log lines of the energy gain's march along the unwrinkled branch (its solves run on
+    a context of their own, whose steps are not the path's checkpoints)."""
+
+    def __init__(self, log, eps_of_D):
+        self.log, self.eps_of_D = log, eps_of_D
+
+    def on_step(self, step: Any, x: np.ndarray, state: Any) -> None:
+        self.log(f"energy gain: unwrinkled branch at eps^-1 = {self.eps_of_D(step['D']):.4g} "
+                 f"({step['iterations']} Newton iterations)")
+
+    def on_iteration(self, solver: str, iteration: int, info: dict) -> None:
+        if iteration:
+            self.log(f"  energy gain: {solver} iteration {iteration}, "
+                     f"|R| = {info.get('residual', float('nan')):.3e}")
+
+
 def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
                 ctx: SolverContext, rec: RunRecord, eps_end: float, *,
-                eps_stable: float | None = None) -> dict:
+                eps_stable: float | None = None,
+                unwrinkled: tuple[float, np.ndarray] | None = None) -> dict:
     """The wrinkling energy gain at the end of a path: E(wrinkled) − E(axisymmetric).
 
     The axisymmetric (unwrinkled) state at ε⁻¹ = ``eps_end`` is solved on the same mesh,
@@ -163,30 +192,55 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     from ``eps_stable`` (the path's stable start) in the bending modulus D to
     D(``eps_end``), Newton at each step (:func:`~fvkfem.numerics.continuation.
     natural_parameter`, on a context of its own so the path's checkpoints stay the
-    path's). If that fails too, the event has ``energy_axisymmetric`` None and says why
-    (a diagnostic too): the wrinkled state and its analysis stand, only ΔE is missing.
+    path's; its steps and iterations are logged). It starts from ``unwrinkled`` = (ε⁻¹,
+    x), the path's last unwrinkled state (just below the onset), when the path has one,
+    with a first step of a quarter of the span (the full span, tried first, costs a
+    failed Newton of ~2 min at 2e5 DOFs). A scene without axisymmetric theory goes
+    straight to that march when the path has such a state: its unwrinkled state is the
+    path's primary branch continued. If that fails too, the event has
+    ``energy_axisymmetric`` None and says why (a diagnostic too): the wrinkled state and
+    its analysis stand, only ΔE is missing.
     """
     if eps_end == scene.bendability:
         axisym = lambda: ref.solutions.at()                       # noqa: E731
     else:
         axisym = lambda: ref.solutions.at("bending_modulus", scene.B_at(eps_end))  # noqa: E731
     e_w = float(P.energy(x))
-    try:
-        res = equilibrium(P, _start(P, scene, rec, axisym), ctx)
-        x_ax, iterations = res.x, res.iterations
-    except ConvergenceError as exc:
-        if eps_stable is None or not eps_stable < eps_end:
-            return _no_energy_gain(P, scene, rec, eps_end, e_w, exc)
-        rec.log(f"energy gain: Newton did not reach the unwrinkled state at eps^-1 = "
-                f"{eps_end:.4g} from its start ({exc}); following the unwrinkled branch "
-                f"from eps^-1 = {eps_stable:.4g} in the bending modulus instead")
-        own = SolverContext(ctx.backend, log=rec.log)
+    if unwrinkled is not None and not (eps_stable is not None and
+                                       eps_stable < unwrinkled[0] < eps_end):
+        unwrinkled = None
+    why = None
+    if scene.is_axisymmetric or unwrinkled is None:
         try:
-            P.set_param("D", scene.D_at(eps_stable))
-            x0 = equilibrium(P, _start(P, scene, rec, lambda: ref.solutions.at(
-                "bending_modulus", scene.B_at(eps_stable))), own).x
-            path = natural_parameter(P, x0, own, param="D", start=scene.D_at(eps_stable),
-                                     target=scene.D_at(eps_end), max_steps=60)
+            res = equilibrium(P, _start(P, scene, rec, axisym), ctx)
+            x_ax, iterations = res.x, res.iterations
+        except ConvergenceError as exc:
+            if eps_stable is None or not eps_stable < eps_end:
+                return _no_energy_gain(P, scene, rec, eps_end, e_w, exc)
+            why = (f"Newton did not reach the unwrinkled state at eps^-1 = {eps_end:.4g} "
+                   f"from its start ({exc})")
+    else:
+        # no axisymmetric theory (several drops, an off-centre drop): the unwrinkled state
+        # is the path's primary branch continued, not whatever Newton from the flat sheet
+        # finds far past the onset (seen: stalled at |R| ~ 1e-5 after 114 s at 2e5 DOFs)
+        why = "no axisymmetric theory gives a start for Newton"
+    if why is not None:
+        eps_from = unwrinkled[0] if unwrinkled is not None else eps_stable
+        rec.log(f"energy gain: {why}; following the unwrinkled branch from eps^-1 = "
+                f"{eps_from:.4g} " + ("(the path's last unwrinkled step) " if unwrinkled
+                                      is not None else "") + "in the bending modulus")
+        D_from, D_end = scene.D_at(eps_from), scene.D_at(eps_end)
+        own = SolverContext(ctx.backend, log=rec.log, observers=[
+            _BranchProgress(rec.log, lambda D: eps_from * D_from / D)])   # D ∝ ε (fixed Y)
+        try:
+            P.set_param("D", D_from)
+            if unwrinkled is not None:
+                x0 = unwrinkled[1]
+            else:
+                x0 = equilibrium(P, _start(P, scene, rec, lambda: ref.solutions.at(
+                    "bending_modulus", scene.B_at(eps_from))), own).x
+            path = natural_parameter(P, x0, own, param="D", start=D_from, target=D_end,
+                                     first_step=0.25 * (D_end - D_from), max_steps=60)
         except ConvergenceError as exc2:
             return _no_energy_gain(P, scene, rec, eps_end, e_w, exc2)
         x_ax, iterations = path.x, int(sum(s["iterations"] for s in path.steps))

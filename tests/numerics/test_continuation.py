@@ -105,3 +105,33 @@ def test_arclength_passes_the_fold():
     assert lams[-1] == 3.0 and steps[-1].method == "landing"
     assert lams.max() <= lam_star * (1 + 2e-4)
     np.testing.assert_allclose(x, exact(p.x, 3.0), atol=5e-5)   # lower branch at 3.0
+
+
+class BratuInD(Bratu):
+    """Bratu with its parameter read as the bending modulus D a bendability path sets."""
+
+    @property
+    def D(self):
+        return self.lam
+
+
+@pytest.mark.parametrize("backend", ["pardiso"])
+def test_bendability_path_analyses_the_pattern_once(backend):
+    """A bendability path factorises the tangent at every Newton iteration of every step,
+    but the sparsity pattern never changes: one symbolic analysis for the whole path
+    (one PARDISO handle), and the path still lands on the closed form."""
+    from fvkfem.numerics.bendability import bendability_path
+    from fvkfem.numerics.linear import available_backends
+    if backend not in available_backends():
+        pytest.skip(f"{backend} is not installed (the 'fast' extra)")
+    p = BratuInD(300)
+    ctx = SolverContext(backend)
+    # λ = D from 0.3 at ε⁻¹ = 10 to 3.0 at ε⁻¹ = 1e3, linear in log10 ε⁻¹
+    D_of_eps = lambda e: 0.3 + 2.7 * (np.log10(e) - 1.0) / 2.0      # noqa: E731
+    x, steps, events = bendability_path(p, np.zeros(p.n), 10.0, 1e3, D_of_eps, ctx,
+                                        measure=lambda x: (None, None),
+                                        monitor_stability=False, first_step=0.25)
+    assert len(steps) >= 5 and not events
+    assert ctx.stats["factorizations"] >= len(steps)
+    assert ctx.stats["symbolic"] == 1
+    assert np.max(np.abs(x - exact(p.x, 3.0))) < 5e-5

@@ -123,3 +123,16 @@ def test_manifest_lists_a_checksum_per_step(tmp_path):
     m = json.loads((tmp_path / "checkpoints" / "manifest.json").read_text())
     assert [f["name"] for f in m["files"]] == [f"step_{i:04d}.npz" for i in range(3)]
     assert all(len(f["sha256"]) == 64 for f in m["files"])
+
+
+def test_state_at_reads_an_earlier_step_and_refuses_a_damaged_one(tmp_path):
+    """``state_at`` (the energy gain's start on the unwrinkled branch) returns the state
+    written at that step, and None for a step whose file no longer matches its checksum."""
+    xs = _write(tmp_path)
+    c, _ = _resume(tmp_path)
+    np.testing.assert_array_equal(c.state_at(0), xs[0])
+    np.testing.assert_array_equal(c.state_at(1), xs[1])
+    assert c.state_at(3) is None and c.state_at(-1) is None
+    f = tmp_path / "checkpoints" / "step_0001.npz"
+    shutil.copyfile(tmp_path / "checkpoints" / "step_0000.npz", f)
+    assert c.state_at(1) is None

@@ -3,8 +3,8 @@ unwrinkled state directly (fvkfem.workflow.solve.energy_gain).
 
 Seen on two drops far past their onset (eps^-1 = 300, onset 102): Newton from the flat
 start stalled at |R| ~ 1e-5 after 30 iterations and the whole run ended failed after
-28 minutes. The fallback follows the unwrinkled branch from the path's stable start in
-the bending modulus. Reference: the direct Newton solve of the same state on the same
+28 minutes. The fallback follows the unwrinkled branch in the bending modulus from the
+path's last unwrinkled state (its checkpoint, just below the onset). Reference: the direct Newton solve of the same state on the same
 mesh (a second method reaching the same equilibrium); where both fail, the run still ends
 ok with the wrinkled state analysed and the gain reported as not computed.
 
@@ -28,24 +28,31 @@ CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 
 
 def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
-    """The quickstart at refinement 0.4 from eps^-1 = 700; ``fail``: how many equilibrium solves inside the
-    end-of-path energy gain are made to fail (1: the direct Newton; 2: also the start of
-    the fallback)."""
+    """The quickstart at refinement 0.4 from eps^-1 = 700; ``fail``: what is made to fail
+    inside the end-of-path energy gain (1: the direct Newton; 2: also the fallback's
+    march along the unwrinkled branch)."""
     if fail:
         real_eq, real_gain = solve.equilibrium, solve.energy_gain
-        left = {"n": 0}
+        real_march = solve.natural_parameter
+        inside = {"gain": False}
 
         def eq(*a, **k):
-            if left["n"]:
-                left["n"] -= 1
+            if inside["gain"]:
+                inside["gain"] = False
                 raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
             return real_eq(*a, **k)
 
+        def march(*a, **k):
+            if fail >= 2:
+                raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
+            return real_march(*a, **k)
+
         def gain(*a, **k):
-            left["n"] = fail
+            inside["gain"] = True
             return real_gain(*a, **k)
 
         monkeypatch.setattr(solve, "equilibrium", eq)
+        monkeypatch.setattr(solve, "natural_parameter", march)
         monkeypatch.setattr(solve, "energy_gain", gain)
     case = yaml.safe_load(CASE.read_text())
     case["discretization"]["refinement"] = 0.4
@@ -74,7 +81,13 @@ def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeyp
     assert g["energy_wrinkled"] == g0["energy_wrinkled"]
     assert g["energy_wrinkled"] < g["energy_axisymmetric"]
     log = (tmp_path / "fallback" / "run.log").read_text()
-    assert "following the unwrinkled branch" in log
+    # the march starts at the path's last unwrinkled step (just below the onset), read
+    # back from its checkpoint, not at the path's start, and reports its steps
+    last = max(st["eps_inv"] for st in s["path"] if st["branch"] == "axisymmetric")
+    assert last > 7.0e2
+    assert f"following the unwrinkled branch from eps^-1 = {last:.4g} (the path's last " \
+           "unwrinkled step)" in log
+    assert "energy gain: unwrinkled branch at eps^-1 = " in log
 
 
 def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monkeypatch):
