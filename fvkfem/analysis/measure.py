@@ -67,14 +67,20 @@ def wrinkle_measure(problem: Any, center: Sequence[float], radii: Sequence[float
                     n_theta: int = 512, exclude=()) -> Callable[[np.ndarray],
                                                                 tuple[Any, Any]]:
     """``x -> (N, amplitude)``: the wrinkle number and amplitude of a state on the circles
-    ``radii`` about ``center`` ((None, None) when no mode stands out)."""
+    ``radii`` about ``center`` ((None, None) when no mode stands out).
+
+    The returned function's ``last_relative`` is the amplitude of its last call over the
+    largest mean (m = 0) deflection on the circles (None when no mode stood out): what the
+    bendability path reads to notice a primary branch that slid onto wrinkles."""
     radii = np.asarray(radii, float)
 
     def measure(x: np.ndarray):
         spec = azimuthal_spectrum(state_sampler(problem, x), center, radii, n_theta)
         scale = max(float(np.max(np.abs(spec.mean))), 1e-300)
         wr = analyse_wrinkles(spec, exclude=exclude, min_amplitude=1e-6 * scale)
+        measure.last_relative = None if wr is None else float(wr.amplitude) / scale
         return (wr.number, wr.amplitude) if wr is not None else (None, None)
+    measure.last_relative = None
     return measure
 
 

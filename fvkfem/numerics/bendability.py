@@ -14,7 +14,13 @@ the bending modulus set by ``D_of_eps`` (the problem parameter ``D``):
   pattern-rotation modes aside), else an energy descent; a Newton that does not converge
   halves the step first (a descent only once the step is below 4·``min_step``);
 * a primary branch whose Newton fails is followed by an energy descent (event
-  ``primary branch lost``).
+  ``primary branch lost``);
+* a primary-branch step that is stable by its inertia but carries wrinkles (amplitude
+  above :data:`SLIDE` of the mean deflection, grown :data:`SLIDE`-fold in one step) is an
+  ``onset`` detected by amplitude: on a mesh without the scene's exact symmetry the
+  bifurcation is imperfect and Newton can follow the branch that opens continuously onto
+  the stable wrinkled state without a negative pivot ever showing (seen: the quickstart
+  on a coarse sector from ε⁻¹ = 500 ended "axisymmetric" at the wrinkled state's energy).
 
 Events (``onset`` with the critical m, eigenvalues and bracket; ``wrinkle number
 change`` with both m and energies; ``primary branch lost``) go to ``ctx``'s observers and
@@ -46,6 +52,13 @@ from .newton import newton
 from .stability import Classifier, is_unstable, problem_stability
 
 Measure = Callable[[np.ndarray], "tuple[int | None, float | None]"]
+
+#: Newton iterations (grow at <=, shrink at >) of the wrinkled branch's step rule
+WRINKLED_STEPS = (4, 8)
+#: a primary-branch step whose wrinkle amplitude (relative to the mean deflection, the
+#: measure's ``last_relative``) exceeds SLIDE[0] and grew more than SLIDE[1]-fold since
+#: the last primary step has slid onto the wrinkled branch (see the module docstring)
+SLIDE = (1e-3, 3.0)
 
 
 @dataclass
@@ -128,6 +141,9 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
     ctx = context_or_default(ctx)
     control = StepControl(first_step, min_step, max_step, grow_at=4, shrink_at=8,
                           grow=1.5, shrink=0.7, cut=0.5, floor=False)
+    wrinkled_control = StepControl(first_step, min_step, max_step,
+                                   grow_at=WRINKLED_STEPS[0], shrink_at=WRINKLED_STEPS[1],
+                                   grow=1.5, shrink=0.7, cut=0.5, floor=False)
     s, s_end = math.log10(eps_start), math.log10(eps_end)
     h = control.initial * (1 if s_end >= s else -1)
     x = np.array(x0, float)
@@ -135,6 +151,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
     steps: list[PathStep] = []
     events: list[dict] = []
     x_prev, s_prev = None, None
+    amp_primary = None          # wrinkle amplitude of the last primary-branch step
     if resume is not None:  # continue a checkpointed path: x0 is converged at resume.s
         s, h, branch = resume.s, resume.h, resume.branch
         x_prev, s_prev = resume.x_prev, resume.s_prev
@@ -220,6 +237,27 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
             res = r2
             x_prev = None
         m, amp = measure(x)
+        rel = getattr(measure, "last_relative", None)
+        if branch == "axisymmetric" and monitor_stability and steps and \
+                steps[-1].branch == "axisymmetric" and rel is not None and rel > SLIDE[0] \
+                and amp > SLIDE[1] * (amp_primary or 0.0):
+            # no negative pivot was seen, yet the state carries wrinkles: the path passed
+            # an imperfect bifurcation (a mesh without the scene's symmetry seeds the
+            # critical mode) and Newton followed the branch that opens continuously onto
+            # the stable wrinkled state; it is that state from here on
+            ev = {"event": "onset", "eps_inv": 10.0**s, "critical_m": m,
+                  "bracket_eps_inv": [steps[-1].eps_inv, 10.0**s], "eigenvalues": [],
+                  "n_negative": 0, "double": [],
+                  "detected": f"by the wrinkle amplitude (m = {m}, {rel:.2e} of the mean "
+                              f"deflection, {amp / max(amp_primary or 0.0, 1e-300):.3g}x "
+                              "the last primary step's): the path slid onto the wrinkled "
+                              "branch without a negative pivot"}
+            ctx.log(f"onset of wrinkling between eps^-1 = {steps[-1].eps_inv:.4g} and "
+                    f"{10.0**s:.4g}, seen {ev['detected']}")
+            add_event(ev)
+            branch = "wrinkled"
+        if branch == "axisymmetric":
+            amp_primary = amp
         if branch == "wrinkled" and steps and steps[-1].branch == "wrinkled" and \
                 m != steps[-1].wrinkle_number:
             add_event({"event": "wrinkle number change", "eps_inv": 10.0**s,
@@ -272,5 +310,5 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                                            reached=10.0**s) from exc
         x_prev, s_prev = x, s
         x, s = res.x, s_try
-        h = control.next(h, res.iterations)
+        h = (wrinkled_control if branch == "wrinkled" else control).next(h, res.iterations)
     return x, steps, events

@@ -255,26 +255,36 @@ def natural_parameter(problem: Any, x0: np.ndarray, ctx: SolverContext | None = 
                       param: str = "load_factor", target: float = 1.0,
                       start: float | None = None, first_step: float | None = None,
                       min_step: float = 1e-6, grow: float = 2.0, max_steps: int = 200,
-                      predictor: bool = True, **newton_kw) -> NaturalPathResult:
+                      predictor: bool = True, log_spacing: bool = False,
+                      **newton_kw) -> NaturalPathResult:
     """Ramp ``param`` from ``start`` (default: current value) to ``target``.
 
     Tries the full increment first (or ``first_step``); when Newton fails the increment
     is cut by half (down to ``min_step`` times |target − start|), after a success it
     grows by ``grow``. With ``predictor`` each Newton solve starts from the secant
     extrapolation of the last two accepted states (falling back to the last state when
-    that Newton fails). Every accepted step goes to ``ctx``'s observers
-    (``on_step(info, x, None)``). The problem's parameter is left at the last accepted
-    value (= target on success).
+    that Newton fails). ``log_spacing``: steps (and ``first_step``) in ln(param), for a
+    positive parameter spanning decades (a bending modulus). Every accepted step goes to
+    ``ctx``'s observers (``on_step(info, x, None)``, ``info[param]`` the value). The
+    problem's parameter is left at the last accepted value (= target on success).
     """
     ctx = context_or_default(ctx)
     p0 = problem.get_param(param) if start is None else float(start)
+    if log_spacing:
+        if not (p0 > 0 and target > 0):
+            raise ValueError(f"log spacing needs positive values of {param!r} "
+                             f"({p0:g} -> {target:g})")
+        value, p0, target_v, target = math.exp, math.log(p0), target, math.log(target)
+    else:
+        value, target_v = (lambda q: q), target
     span = target - p0
     x = np.array(x0, dtype=float, copy=True)
     solver = newton_kw.pop("linear_solver", None) or ctx.linear_solver()
     if span == 0:
-        problem.set_param(param, target)
+        problem.set_param(param, target_v)
         res = newton(problem, x, ctx, linear_solver=solver, **newton_kw)
-        return NaturalPathResult(res.x, [{param: target, "iterations": res.iterations}], [res])
+        return NaturalPathResult(res.x, [{param: target_v, "iterations": res.iterations}],
+                                 [res])
     control = StepControl(initial=abs(span) if first_step is None else abs(first_step),
                           minimum=min_step * abs(span), maximum=math.inf,
                           grow_at=10**9, grow=grow, cut=0.5, floor=False)
@@ -289,7 +299,7 @@ def natural_parameter(problem: Any, x0: np.ndarray, ctx: SolverContext | None = 
         trial = p + dp
         if (trial - target) * np.sign(span) > 0:
             trial = target
-        problem.set_param(param, trial)
+        problem.set_param(param, target_v if trial == target else value(trial))
         starts = [x]
         if predictor and x_prev is not None and p != p_prev:
             starts.insert(0, secant_predictor(x, x_prev, trial - p, p - p_prev))
@@ -305,25 +315,26 @@ def natural_parameter(problem: Any, x0: np.ndarray, ctx: SolverContext | None = 
             cuts += 1
             dp *= control.cut
             if abs(dp) < control.minimum or cuts > control.max_cuts:
-                problem.set_param(param, p)
-                raise ConvergenceError(f"load stepping in {param!r} stalled at {p:.6g} "
-                                       f"(target {target:.6g}): {exc}",
+                problem.set_param(param, value(p))
+                raise ConvergenceError(f"load stepping in {param!r} stalled at "
+                                       f"{value(p):.6g} (target {target_v:.6g}): {exc}",
                                        iterations=exc.iterations, residual=exc.residual,
-                                       param=param, reached=p, steps=steps) from exc
+                                       param=param, reached=value(p), steps=steps) from exc
             continue
         cuts = 0
         x_prev, p_prev = x, p
         x, p = res.x, trial
         results.append(res)
-        info = {param: p, "iterations": res.iterations, "residual": res.residual_norm}
+        info = {param: target_v if p == target else value(p), "iterations": res.iterations,
+                "residual": res.residual_norm}
         steps.append(info)
         ctx.step(info, x, None)
         if p == target:
             return NaturalPathResult(x, steps, results, rejected)
         dp = control.next(dp, res.iterations)
-    problem.set_param(param, p)
+    problem.set_param(param, value(p))
     raise ConvergenceError(f"load stepping in {param!r}: {max_steps} steps did not reach "
-                           f"{target}", param=param, reached=p, steps=steps)
+                           f"{target_v}", param=param, reached=value(p), steps=steps)
 
 
 def equilibrium(problem: Any, x0: np.ndarray, ctx: SolverContext | None = None, *,

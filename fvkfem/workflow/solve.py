@@ -16,6 +16,7 @@ mesh and the energy gain of wrinkling is an event.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -194,8 +195,9 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     natural_parameter`, on a context of its own so the path's checkpoints stay the
     path's; its steps and iterations are logged). It starts from ``unwrinkled`` = (ε⁻¹,
     x), the path's last unwrinkled state (just below the onset), when the path has one,
-    with a first step of a quarter of the span (the full span, tried first, costs a
-    failed Newton of ~2 min at 2e5 DOFs). A scene without axisymmetric theory goes
+    in log steps of D, a twelfth of the span first (the full span, tried first, costs a
+    failed Newton of ~2 min at 2e5 DOFs), with the residual line search (the branch is a
+    saddle there). A scene without axisymmetric theory goes
     straight to that march when the path has such a state: its unwrinkled state is the
     path's primary branch continued. If that fails too, the event has
     ``energy_axisymmetric`` None and says why (a diagnostic too): the wrinkled state and
@@ -207,7 +209,7 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
         axisym = lambda: ref.solutions.at("bending_modulus", scene.B_at(eps_end))  # noqa: E731
     e_w = float(P.energy(x))
     if unwrinkled is not None and not (eps_stable is not None and
-                                       eps_stable < unwrinkled[0] < eps_end):
+                                       eps_stable <= unwrinkled[0] < eps_end):
         unwrinkled = None
     why = None
     if scene.is_axisymmetric or unwrinkled is None:
@@ -239,8 +241,13 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
             else:
                 x0 = equilibrium(P, _start(P, scene, rec, lambda: ref.solutions.at(
                     "bending_modulus", scene.B_at(eps_from))), own).x
+            # log steps in D (it spans a factor eps_end/eps_from), a twelfth of the span
+            # first, growing by 1.5; the residual line search: past the onset this branch
+            # is a saddle, and the energy's would lead Newton off it towards wrinkles
             path = natural_parameter(P, x0, own, param="D", start=D_from, target=D_end,
-                                     first_step=0.25 * (D_end - D_from), max_steps=60)
+                                     log_spacing=True,
+                                     first_step=math.log(D_end / D_from) / 12.0, grow=1.5,
+                                     max_steps=60, max_iter=12, line_search="residual")
         except ConvergenceError as exc2:
             return _no_energy_gain(P, scene, rec, eps_end, e_w, exc2)
         x_ax, iterations = path.x, int(sum(s["iterations"] for s in path.steps))

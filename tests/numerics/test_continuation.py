@@ -78,6 +78,28 @@ def test_natural_parameter_matches_closed_form_lower_branch():
     assert len(seen) == len(res.steps) >= 4      # 0.25, 0.375, ... landing on 3 exactly
 
 
+def test_natural_parameter_in_log_steps():
+    """``log_spacing``: the steps are ratios of the parameter (first ×e^0.5, then growing
+    by 1.5 in ln λ), the march lands on the target exactly and on the closed form."""
+    p = Bratu(400)
+    seen = []
+
+    class Steps(Observer):
+        def on_step(self, step, x, state):
+            seen.append(step["lam"])
+
+    p.set_param("lam", 0.05)
+    res = natural_parameter(p, exact(p.x, 0.05), SolverContext(observers=[Steps()]),
+                            param="lam", target=3.0, first_step=0.5, grow=1.5,
+                            log_spacing=True, line_search="residual")
+    assert p.get_param("lam") == 3.0 and seen[-1] == 3.0
+    q = np.diff(np.log([0.05] + seen))
+    np.testing.assert_allclose(q[:3], [0.5, 0.75, 1.125], rtol=1e-12)
+    assert np.max(np.abs(res.x - exact(p.x, 3.0))) < 5e-5
+    with pytest.raises(ValueError, match="positive"):
+        natural_parameter(p, res.x, param="lam", start=0.0, target=1.0, log_spacing=True)
+
+
 def test_step_control_rules():
     c = StepControl(0.2, 1e-5, 0.5)
     assert c.next(0.2, 2) == pytest.approx(0.3)          # easy: grow

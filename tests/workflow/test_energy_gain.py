@@ -9,7 +9,7 @@ mesh (a second method reaching the same equilibrium); where both fail, the run s
 ok with the wrinkled state analysed and the gain reported as not computed.
 
 Scene: the quickstart drop (eps^-1 = 1e3, continued from 5e2 over the onset near 805) on
-a coarse mesh (refinement 0.4, --allow-coarse), continued from eps^-1 = 700, so the path
+a coarse mesh (refinement 0.4, --allow-coarse), continued from eps^-1 = 500, so the path
 is short.
 """
 
@@ -25,10 +25,11 @@ from fvkfem.pipeline import run
 from fvkfem.workflow import solve
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+START = 5.0e2
 
 
 def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
-    """The quickstart at refinement 0.4 from eps^-1 = 700; ``fail``: what is made to fail
+    """The quickstart at refinement 0.4 from eps^-1 = 500; ``fail``: what is made to fail
     inside the end-of-path energy gain (1: the direct Newton; 2: also the fallback's
     march along the unwrinkled branch)."""
     if fail:
@@ -56,7 +57,9 @@ def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
         monkeypatch.setattr(solve, "energy_gain", gain)
     case = yaml.safe_load(CASE.read_text())
     case["discretization"]["refinement"] = 0.4
-    case["continuation"]["start"] = 7.0e2        # just below the onset (~805): a short path
+    # below the onset (~730 on this mesh), so that the path has an unwrinkled step past its
+    # start (the fallback must start there), and a short path
+    case["continuation"]["start"] = START
     case["output"] = {"fields": False, "pictures": False}
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(case))
@@ -84,7 +87,7 @@ def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeyp
     # the march starts at the path's last unwrinkled step (just below the onset), read
     # back from its checkpoint, not at the path's start, and reports its steps
     last = max(st["eps_inv"] for st in s["path"] if st["branch"] == "axisymmetric")
-    assert last > 7.0e2
+    assert last > 1.2 * START
     assert f"following the unwrinkled branch from eps^-1 = {last:.4g} (the path's last " \
            "unwrinkled step)" in log
     assert "energy gain: unwrinkled branch at eps^-1 = " in log

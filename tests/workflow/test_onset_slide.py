@@ -1,0 +1,58 @@
+"""A bendability path that slides through the onset without a negative pivot.
+
+On a mesh without the scene's exact symmetry the wrinkling bifurcation is imperfect: the
+mesh seeds the critical mode, and Newton on the primary branch can follow the branch that
+opens continuously onto the stable wrinkled state. The quickstart drop on a coarse
+sector (refinement 0.4) continued from eps^-1 = 500 did: every step was stable by its
+inertia, and the run ended "axisymmetric", with no onset, at the wrinkled state's energy
+(a silent wrong answer). The path now notices the wrinkles by their amplitude
+(fvkfem.numerics.bendability.SLIDE) and reports the onset.
+
+Reference (a second path): the same case continued from eps^-1 = 700, whose onset is
+seen by the inertia (two negative pivots, then the branch switch); both paths must end in
+the same wrinkled state, N and energy, and the same energy gain.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from fvkfem.pipeline import run
+
+CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+
+
+def _run(tmp_path: Path, start: float) -> dict:
+    case = yaml.safe_load(CASE.read_text())
+    case["discretization"]["refinement"] = 0.4
+    case["continuation"]["start"] = start
+    case["output"] = {"fields": False, "pictures": False}
+    path = tmp_path / f"from{start:g}.yaml"
+    path.write_text(yaml.safe_dump(case))
+    return run(path, tmp_path / f"from{start:g}", verbose=False, allow_coarse=True)
+
+
+def _event(s: dict, kind: str) -> dict:
+    return next(e for e in s["events"] if e["event"] == kind)
+
+
+def test_a_path_sliding_onto_wrinkles_reports_the_onset(tmp_path):
+    slid, ref = _run(tmp_path, 500.0), _run(tmp_path, 700.0)
+    assert slid["status"] == ref["status"] == "ok"
+    on, on_ref = _event(slid, "onset"), _event(ref, "onset")
+    assert on_ref["n_negative"] >= 1 and "detected" not in on_ref     # seen by the inertia
+    assert "wrinkle amplitude" in on["detected"]                      # seen by amplitude
+    lo, hi = on["bracket_eps_inv"]
+    assert lo < hi <= on_ref["eps_inv"] * 1.05
+    assert on["critical_m"] == on_ref["critical_m"]
+    # the same wrinkled end state by both paths
+    assert slid["path"][-1]["branch"] == ref["path"][-1]["branch"] == "wrinkled"
+    assert slid["wrinkles"]["number"] == ref["wrinkles"]["number"]
+    assert slid["path"][-1]["energy"] == pytest.approx(ref["path"][-1]["energy"], rel=1e-9)
+    g, g_ref = _event(slid, "energy gain"), _event(ref, "energy gain")
+    assert g["energy_wrinkled"] - g["energy_axisymmetric"] == pytest.approx(
+        g_ref["energy_wrinkled"] - g_ref["energy_axisymmetric"], rel=1e-6)
+    assert g["energy_wrinkled"] < g["energy_axisymmetric"]
