@@ -25,7 +25,9 @@ Convergence: ||R|| <= atol + rtol * max(||R(x0)||, ||F_ext||) (2-norms), or a ti
 (||dx|| <= stol (1 + ||x||)) together with ||R|| <= 1e3 * (that tolerance), or the
 round-off floor just above it (:func:`_newton_floor`).
 Failure raises ``fvkfem.errors.ConvergenceError`` (iterations, residual, history); a
-non-finite residual is never returned.
+non-finite residual is never returned. A line search that fails is accepted at its best
+trial, unless that trial's residual exceeds :data:`DIVERGED` times the current one (far
+from the round-off floor): then Newton stops at once (fail fast).
 """
 
 from __future__ import annotations
@@ -40,6 +42,11 @@ from fvkfem.errors import ConvergenceError, NumericalError
 
 from .context import SolverContext, context_or_default
 from .linear import LinearSolver
+
+
+#: a failed line search whose best trial has |R| above DIVERGED times the current one (far
+#: from the round-off floor) ends the Newton at once instead of continuing from there
+DIVERGED = 10.0
 
 
 @dataclass
@@ -164,6 +171,16 @@ def newton(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
                         raise ConvergenceError("Newton: residual non-finite along the whole "
                                                "search direction", iterations=it, residual=rn,
                                                history=history)
+                    if best[2] > DIVERGED * rn and rn > 1e3 * tol:
+                        # even a 2^-12 fraction of the step raises |R| many times over: the
+                        # direction is not a Newton direction (a near-singular tangent, e.g.
+                        # an unstable branch passing a bifurcation). Going on from there
+                        # was seen to cost 8 more iterations at |R| 1e3 times the start's.
+                        raise ConvergenceError(
+                            f"Newton: no fraction of the step lowers |R| (best "
+                            f"{best[2]:.3e} against {rn:.3e} at iteration {it}; a "
+                            "near-singular tangent?)", iterations=it, residual=rn,
+                            history=history)
                     alpha, x_new, rn_new, r_new, e_new = best
                     mode += "-failed"
                     break

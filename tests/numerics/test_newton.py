@@ -140,3 +140,34 @@ def test_residual_floor_accepted_only_just_above_tolerance(delta, accepted):
     else:
         with pytest.raises(ConvergenceError):
             newton(P, x0, rtol=1e-14, atol=1e-13, line_search=None, max_iter=30)
+
+
+class _WrongTangent:
+    """R(x) = x - 1 (n unknowns) with a tangent of the wrong sign and 1e-6 its size: the
+    'Newton' step -K^-1 R points away from the root and is 1e6 times too long, so every
+    fraction down to 2^-12 raises |R| by orders of magnitude."""
+
+    def __init__(self, n=5):
+        import scipy.sparse as sp
+        self.K = -1e-6 * sp.identity(n, format="csr")
+
+    def residual(self, x):
+        return x - 1.0
+
+    def tangent(self, x):
+        return self.K
+
+    def energy(self, x):
+        return float(0.5 * np.sum((x - 1.0) ** 2))
+
+
+@pytest.mark.parametrize("line_search", ["residual", "energy"])
+def test_a_diverging_direction_fails_fast(line_search):
+    """Fail fast: a failed line search whose best trial is > 10x the current |R| ends
+    Newton at the first iteration with a ConvergenceError naming it (it used to go on
+    from the worse point for the remaining iterations)."""
+    P = _WrongTangent()
+    with pytest.raises(ConvergenceError, match="no fraction of the step lowers") as info:
+        newton(P, np.zeros(5), line_search=line_search, max_iter=30)
+    assert info.value.iterations == 1
+    assert info.value.residual == pytest.approx(np.sqrt(5.0))
