@@ -231,11 +231,13 @@ def guard(scene: Scene, mp: MeshPlan, *, max_memory: float | None = None,
         which = (f"--max-memory {max_memory / 1e9:.3g} GB" if max_memory is not None and
                  max_memory <= MEMORY_SHARE * free else
                  f"{MEMORY_SHARE:.0%} of the {free / 1e9:.3g} GB this machine has free")
+        advice = (f"discretization.refinement <= {fit:.3g} (or --refinement {fit:.3g}) "
+                  "would fit") if spare > 0 else (
+            f"no mesh fits: the process alone takes ~{MEMORY_BASE / 1e9:.2g} GB")
         raise ResolutionError(
             f"run too large for the memory: about {dofs:.3g} DOFs ({est.vertices:.3g} "
             f"vertices) at refinement {r:g} would need ~{need / 1e9:.3g} GB, more than "
-            f"{which}; discretization.refinement <= {fit:.3g} (or --refinement {fit:.3g}) "
-            "would fit" + ("; a cyclic sector (discretization.sector) costs about m times "
+            f"{which}; {advice}" + ("; a cyclic sector (discretization.sector) costs about m times "
                            "less" if scene.is_axisymmetric and scene.sector in
                            ("none", None) else ""),
             estimate_bytes=need, limit_bytes=limit, dofs=dofs,

@@ -59,6 +59,17 @@ def test_memory_guard_refuses_with_the_estimate_and_a_refinement_that_fits(tmp_p
     assert rc == 0
 
 
+def test_a_limit_below_the_process_itself_says_that_no_mesh_fits(tmp_path, capsys):
+    """--max-memory below the process's own base (fvkfem.geometry.budget.MEMORY_BASE):
+    no refinement can fit, and the refusal says so instead of "refinement <= 0"."""
+    case = _case(tmp_path, "tiny", lambda d: None)
+    rc = main(["run", str(case), "--out", str(tmp_path / "o"), "--quiet",
+               "--max-memory", "0.001"])
+    err = capsys.readouterr().err
+    assert rc == 3 and "too large for the memory" in err
+    assert "no mesh fits" in err and "refinement <= 0" not in err
+
+
 @pytest.mark.parametrize("edit, key", [
     (lambda d: d["loads"].update(pressure=1e12), "loads.pressure"),
     (lambda d: (d["loads"].update(pressure=0.0),
