@@ -159,7 +159,10 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
 
     # one PARDISO handle for every Newton of the path: the tangent's sparsity pattern is
     # fixed, so its symbolic analysis (ordering) is done once, not once per step (at 2.1e5
-    # DOFs a first factorisation took 7.4 s, a repeated one 4.9 s)
+    # DOFs a first factorisation took 7.4 s, a repeated one 4.9 s). Its factors are
+    # released before the building blocks that factorise on their own handles (descent,
+    # eigen-analysis, branch switch, tangent predictor), so that no two factorisations
+    # are held at once, as before (the memory guard's estimate assumes that)
     solver = ctx.linear_solver()
 
     def add_event(ev: dict) -> None:
@@ -182,6 +185,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 # near an instability the primary branch's Newton stalls: descend the
                 # energy instead; it stops only at a stable state (reported as an event)
                 ctx.log(f"Newton failed on the primary branch ({exc}); energy descent")
+                solver.release()
                 res = descend(problem, xg, ctx)
                 method = "energy-descent"
         else:
@@ -194,11 +198,15 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 if abs(step) > 4 * control.minimum:
                     raise
                 res = None
+            if res is not None and res.inertia is not None and \
+                    res.inertia[1] > int(getattr(problem, "inertia_offset", 0)):
+                solver.release()        # the zero-mode check below factorises on its own
             if res is None or is_unstable(problem, res.x, res.inertia, ctx, wrinkled=True):
                 # a wrinkled state that lost stability (or Newton failing on short
                 # steps): descend the energy to the stable state nearby, from Newton's
                 # equilibrium when it converged (the descent leaves it along the
                 # negative-curvature mode)
+                solver.release()
                 res = descend(problem, xg if res is None else res.x, ctx)
                 method = "energy-descent"
         return res, method, time.perf_counter() - t0
@@ -218,6 +226,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
         if res.inertia is not None:
             stable = res.inertia[1] <= int(getattr(problem, "inertia_offset", 0))
         if branch == "axisymmetric" and monitor_stability and stable is False:
+            solver.release()     # the eigen-analysis and the switch factorise on their own
             st = problem_stability(problem, x, ctx, classify=classify,
                                    preferred_m=preferred_m)
             crit = st.switch_mode(preferred_m)
@@ -249,9 +258,11 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                   "bracket_eps_inv": [steps[-1].eps_inv, 10.0**s], "eigenvalues": [],
                   "n_negative": 0, "double": [],
                   "detected": f"by the wrinkle amplitude (m = {m}, {rel:.2e} of the mean "
-                              f"deflection, {amp / max(amp_primary or 0.0, 1e-300):.3g}x "
-                              "the last primary step's): the path slid onto the wrinkled "
-                              "branch without a negative pivot"}
+                              "deflection, " + (f"{amp / amp_primary:.3g}x the last primary "
+                                                "step's" if amp_primary else
+                                                "none at the last primary step") +
+                              "): the path slid onto the wrinkled branch without a "
+                              "negative pivot"}
             ctx.log(f"onset of wrinkling between eps^-1 = {steps[-1].eps_inv:.4g} and "
                     f"{10.0**s:.4g}, seen {ev['detected']}")
             add_event(ev)
@@ -282,6 +293,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 xg = secant_predictor(x, x_prev, h, s - s_prev)
             elif branch == "wrinkled":
                 # first step off a branch switch (no secant yet): tangent predictor
+                solver.release()
                 xg = x + h * tangent_predictor(problem, x, D_of_eps, s, ctx)
             else:
                 xg = x

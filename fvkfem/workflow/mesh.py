@@ -238,7 +238,7 @@ def guard(scene: Scene, mp: MeshPlan, *, max_memory: float | None = None,
             f"run too large for the memory: about {dofs:.3g} DOFs ({est.vertices:.3g} "
             f"vertices) at refinement {r:g} would need ~{need / 1e9:.3g} GB, more than "
             f"{which}; {advice}" + ("; a cyclic sector (discretization.sector) costs about m times "
-                           "less" if scene.is_axisymmetric and scene.sector in
+                           "less" if spare > 0 and scene.is_axisymmetric and scene.sector in
                            ("none", None) else ""),
             estimate_bytes=need, limit_bytes=limit, dofs=dofs,
             refinement_that_fits=fit)

@@ -29,7 +29,7 @@ from fvkfem.errors import ConvergenceError
 from fvkfem.fem import FvKProblem
 from fvkfem.io.results import RunRecord
 from fvkfem.numerics.arclength import ArclengthState, pseudo_arclength
-from fvkfem.numerics.bendability import PathResume, PathStep, bendability_path
+from fvkfem.numerics.bendability import SLIDE, PathResume, PathStep, bendability_path
 from fvkfem.numerics.branch import branch_switch, switch_amplitude
 from fvkfem.numerics.context import Observer, SolverContext
 from fvkfem.numerics.continuation import equilibrium, natural_parameter
@@ -123,7 +123,7 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
                            {"x_prev": s.x_prev}))
     x, _, _ = bendability_path(
         P, x, eps_start, eps_end, scene.D_at, ctx,
-        measure=wrinkle_measure(P, center, np.linspace(r_lo, r_hi, 40)),
+        measure=_path_measure(P, scene, ref),
         classify=mode_classifier(P, center, np.linspace(r_lo, r_hi, 5)),
         monitor_stability=scene.needs_stability, resume=resume, preferred_m=sector_m(sector))
     steps = list(ckpt.steps)
@@ -142,14 +142,23 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
     if scene.needs_stability:
         rec.update(stability={
             "primary_branch": None if onset is None else {
-                "stable": False, "n_negative": onset.get("n_negative"),
+                "stable": False if onset.get("n_negative") else None,
+                "n_negative": onset.get("n_negative"),
                 "eps_inv": onset.get("eps_inv"),
-                "state": "the primary (axisymmetric) branch at the onset"},
+                "state": "the primary (axisymmetric) branch at the onset",
+                **({"detected": onset["detected"]} if "detected" in onset else {})},
             "final_state": {"stable": last.get("stable"),
                             "state": f"the final state ({last.get('branch')} branch, the "
                                      "one analysed)",
                             "method": "inertia of the last converged tangent"}})
     return x, [PathStep(**d) for d in steps]
+
+
+def _path_measure(P: FvKProblem, scene: Scene, ref: Reference):
+    """The bendability path's wrinkle measure: about the first drop, on 40 circles across
+    its predicted zone (:func:`~fvkfem.analysis.measure.wrinkle_measure`)."""
+    r_lo, r_hi = sampling_annulus(scene, *ref.zone(0))
+    return wrinkle_measure(P, scene.drop_center(0), np.linspace(r_lo, r_hi, 40))
 
 
 def _last_unwrinkled(ckpt: Checkpoints) -> tuple[float, np.ndarray] | None:
@@ -158,7 +167,8 @@ def _last_unwrinkled(ckpt: Checkpoints) -> tuple[float, np.ndarray] | None:
     for i in range(len(ckpt.steps) - 1, -1, -1):
         if ckpt.steps[i].get("branch") == "axisymmetric":
             x = ckpt.state_at(i)
-            return None if x is None else (float(ckpt.steps[i]["eps_inv"]), x)
+            if x is not None:          # a damaged file: the unwrinkled step before it
+                return float(ckpt.steps[i]["eps_inv"]), x
     return None
 
 
@@ -208,8 +218,9 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     else:
         axisym = lambda: ref.solutions.at("bending_modulus", scene.B_at(eps_end))  # noqa: E731
     e_w = float(P.energy(x))
+    # (the path's first step is at 10**log10(start), which can fall an ulp below start)
     if unwrinkled is not None and not (eps_stable is not None and
-                                       eps_stable <= unwrinkled[0] < eps_end):
+                                       eps_stable * (1 - 1e-9) <= unwrinkled[0] < eps_end):
         unwrinkled = None
     why = None
     if scene.is_axisymmetric or unwrinkled is None:
@@ -250,6 +261,18 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
                                      max_steps=60, max_iter=12, line_search="residual")
         except ConvergenceError as exc2:
             return _no_energy_gain(P, scene, rec, eps_end, e_w, exc2)
+        # on a mesh without the scene's symmetry the branch followed from below the onset
+        # can open onto the wrinkled state (as the path itself can): refuse an end state
+        # whose wrinkle amplitude grew past the slide threshold of the path
+        measure = _path_measure(P, scene, ref)
+        measure(x0)
+        rel0 = measure.last_relative or 0.0
+        measure(path.x)
+        rel1 = measure.last_relative or 0.0
+        if rel1 > SLIDE[0] and rel1 > SLIDE[1] * rel0:
+            return _no_energy_gain(P, scene, rec, eps_end, e_w, ConvergenceError(
+                f"the march ended on a wrinkled state (wrinkle amplitude {rel1:.2e} of the "
+                f"mean deflection, {rel0:.2e} at its start)"))
         x_ax, iterations = path.x, int(sum(s["iterations"] for s in path.steps))
     e_ax = float(P.energy(x_ax))
     rec.log(f"energy gain of wrinkling at eps^-1 = {eps_end:.4g}: "

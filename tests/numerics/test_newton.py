@@ -143,13 +143,15 @@ def test_residual_floor_accepted_only_just_above_tolerance(delta, accepted):
 
 
 class _WrongTangent:
-    """R(x) = x - 1 (n unknowns) with a tangent of the wrong sign and 1e-6 its size: the
-    'Newton' step -K^-1 R points away from the root and is 1e6 times too long, so every
-    fraction down to 2^-12 raises |R| by orders of magnitude."""
+    """R(x) = x - 1 (n unknowns) with a tangent 1e-6 times its size, of the wrong sign
+    (``sign`` = -1: the step points away from the root, a residual line search) or the
+    right one (+1: a descent direction of the energy, so the energy line search is used,
+    but 1e6 times too long). Either way every fraction down to 2^-12 raises |R| by orders
+    of magnitude."""
 
-    def __init__(self, n=5):
+    def __init__(self, sign, n=5):
         import scipy.sparse as sp
-        self.K = -1e-6 * sp.identity(n, format="csr")
+        self.K = sign * 1e-6 * sp.identity(n, format="csr")
 
     def residual(self, x):
         return x - 1.0
@@ -161,12 +163,17 @@ class _WrongTangent:
         return float(0.5 * np.sum((x - 1.0) ** 2))
 
 
-@pytest.mark.parametrize("line_search", ["residual", "energy"])
-def test_a_diverging_direction_fails_fast(line_search):
+@pytest.mark.parametrize("line_search, sign, mode", [("residual", -1.0, "residual"),
+                                                     ("energy", -1.0, "residual"),
+                                                     ("energy", 1.0, "energy")])
+def test_a_diverging_direction_fails_fast(line_search, sign, mode):
     """Fail fast: a failed line search whose best trial is > 10x the current |R| ends
     Newton at the first iteration with a ConvergenceError naming it (it used to go on
     from the worse point for the remaining iterations)."""
-    P = _WrongTangent()
+    P = _WrongTangent(sign)
+    r0 = P.residual(np.zeros(5))
+    dx = -(1.0 / (sign * 1e-6)) * r0
+    assert (float(r0 @ dx) < 0) == (mode == "energy")      # which search the step meets
     with pytest.raises(ConvergenceError, match="no fraction of the step lowers") as info:
         newton(P, np.zeros(5), line_search=line_search, max_iter=30)
     assert info.value.iterations == 1

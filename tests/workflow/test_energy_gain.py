@@ -21,6 +21,7 @@ import pytest
 import yaml
 
 from fvkfem.errors import ConvergenceError
+from fvkfem.numerics.continuation import NaturalPathResult
 from fvkfem.pipeline import run
 from fvkfem.workflow import solve
 
@@ -31,7 +32,7 @@ START = 5.0e2
 def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
     """The quickstart at refinement 0.4 from eps^-1 = 500; ``fail``: what is made to fail
     inside the end-of-path energy gain (1: the direct Newton; 2: also the fallback's
-    march along the unwrinkled branch)."""
+    march along the unwrinkled branch; 3: the march ends on the wrinkled state)."""
     if fail:
         real_eq, real_gain = solve.equilibrium, solve.energy_gain
         real_march = solve.natural_parameter
@@ -44,12 +45,15 @@ def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
             return real_eq(*a, **k)
 
         def march(*a, **k):
+            if fail == 3:      # a march that "arrives" at the wrinkled state itself
+                return NaturalPathResult(inside["x"].copy(), [{"D": k["target"],
+                                                               "iterations": 0}])
             if fail >= 2:
                 raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
             return real_march(*a, **k)
 
         def gain(*a, **k):
-            inside["gain"] = True
+            inside["gain"], inside["x"] = True, a[1]
             return real_gain(*a, **k)
 
         monkeypatch.setattr(solve, "equilibrium", eq)
@@ -102,3 +106,17 @@ def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monke
     assert any("energy gain of wrinkling not computed" in d for d in s["diagnostics"])
     assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
     assert s["T_I"] == pytest.approx(direct["T_I"], rel=1e-12)
+
+
+def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(direct, tmp_path,
+                                                                           monkeypatch):
+    """The branch followed from below the onset can open onto the wrinkled state on a mesh
+    without the symmetry (as the path itself can): an end state whose wrinkle amplitude
+    grew past the path's slide threshold gives no energy gain (ΔE would be ~0), with the
+    reason, and the run stands."""
+    s = _run(tmp_path, "slidmarch", monkeypatch, fail=3)
+    assert s["status"] == "ok"
+    g = _gain(s)
+    assert g["energy_axisymmetric"] is None
+    assert "the march ended on a wrinkled state" in g["not_computed"]
+    assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
