@@ -53,8 +53,6 @@ from .stability import Classifier, is_unstable, problem_stability
 
 Measure = Callable[[np.ndarray], "tuple[int | None, float | None]"]
 
-#: Newton iterations (grow at <=, shrink at >) of the wrinkled branch's step rule
-WRINKLED_STEPS = (4, 8)
 #: a primary-branch step whose wrinkle amplitude (relative to the mean deflection, the
 #: measure's ``last_relative``) exceeds SLIDE[0] and grew more than SLIDE[1]-fold since
 #: the last primary step has slid onto the wrinkled branch (see the module docstring)
@@ -141,9 +139,6 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
     ctx = context_or_default(ctx)
     control = StepControl(first_step, min_step, max_step, grow_at=4, shrink_at=8,
                           grow=1.5, shrink=0.7, cut=0.5, floor=False)
-    wrinkled_control = StepControl(first_step, min_step, max_step,
-                                   grow_at=WRINKLED_STEPS[0], shrink_at=WRINKLED_STEPS[1],
-                                   grow=1.5, shrink=0.7, cut=0.5, floor=False)
     s, s_end = math.log10(eps_start), math.log10(eps_end)
     h = control.initial * (1 if s_end >= s else -1)
     x = np.array(x0, float)
@@ -322,5 +317,5 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                                            reached=10.0**s) from exc
         x_prev, s_prev = x, s
         x, s = res.x, s_try
-        h = (wrinkled_control if branch == "wrinkled" else control).next(h, res.iterations)
+        h = control.next(h, res.iterations)
     return x, steps, events

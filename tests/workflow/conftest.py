@@ -1,15 +1,19 @@
-"""Shared fixtures of the workflow tests: small physical scenes as validated cases, and a
-sector-mesh replicator (a full annulus with exact m-fold symmetry)."""
+"""Shared fixtures of the workflow tests: small physical scenes as validated cases, the
+quickstart on a coarse mesh run as a user runs it, and a sector-mesh replicator (a full
+annulus with exact m-fold symmetry)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from fvkfem.case.loader import parse_case
 from fvkfem.case.schema import Case
+from fvkfem.pipeline import run
 
 
 def _material(Y: float, B: float, nu: float) -> tuple[float, float]:
@@ -60,6 +64,24 @@ def drop_case():
             "boundary": {"outer": {"type": "clamped", "pretension": T_pre}, "slope": "free"},
             "discretization": {"element": element, "refinement": 1.0, "sector": "none"},
             "model": {"stability": True}})
+    return make
+
+
+@pytest.fixture(scope="session")
+def coarse_quickstart():
+    """``make(folder, name, start)``: ``cases/quickstart.yaml`` run as a user runs it, on a
+    coarse mesh (refinement 0.4, ``allow_coarse``) with its bendability path started at
+    ``start`` and no fields or pictures; returns the summary."""
+    case_file = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+
+    def make(folder: Path, name: str, start: float) -> dict:
+        case = yaml.safe_load(case_file.read_text())
+        case["discretization"]["refinement"] = 0.4
+        case["continuation"]["start"] = start
+        case["output"] = {"fields": False, "pictures": False}
+        path = folder / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(case))
+        return run(path, folder / name, verbose=False, allow_coarse=True)
     return make
 
 

@@ -18,19 +18,17 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import yaml
 
 from fvkfem.errors import ConvergenceError
 from fvkfem.numerics.continuation import NaturalPathResult
-from fvkfem.pipeline import run
 from fvkfem.workflow import solve
 
-CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 START = 5.0e2
 
 
-def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
-    """The quickstart at refinement 0.4 from eps^-1 = 500; ``fail``: what is made to fail
+def _run(make, tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
+    """The quickstart at refinement 0.4 from eps^-1 = 500 (``make``: the coarse_quickstart
+    fixture); ``fail``: what is made to fail
     inside the end-of-path energy gain (1: the direct Newton; 2: also the fallback's
     march along the unwrinkled branch; 3: the march ends on the wrinkled state)."""
     if fail:
@@ -59,28 +57,23 @@ def _run(tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
         monkeypatch.setattr(solve, "equilibrium", eq)
         monkeypatch.setattr(solve, "natural_parameter", march)
         monkeypatch.setattr(solve, "energy_gain", gain)
-    case = yaml.safe_load(CASE.read_text())
-    case["discretization"]["refinement"] = 0.4
     # below the onset (~730 on this mesh), so that the path has an unwrinkled step past its
     # start (the fallback must start there), and a short path
-    case["continuation"]["start"] = START
-    case["output"] = {"fields": False, "pictures": False}
-    path = tmp_path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(case))
-    return run(path, tmp_path / name, verbose=False, allow_coarse=True)
+    return make(tmp_path, name, START)
 
 
 @pytest.fixture(scope="module")
-def direct(tmp_path_factory):
-    return _run(tmp_path_factory.mktemp("direct"), "direct")
+def direct(tmp_path_factory, coarse_quickstart):
+    return _run(coarse_quickstart, tmp_path_factory.mktemp("direct"), "direct")
 
 
 def _gain(s: dict) -> dict:
     return next(e for e in s["events"] if e["event"] == "energy gain")
 
 
-def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeypatch):
-    s = _run(tmp_path, "fallback", monkeypatch, fail=1)
+def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeypatch,
+                                                       coarse_quickstart):
+    s = _run(coarse_quickstart, tmp_path, "fallback", monkeypatch, fail=1)
     assert s["status"] == "ok" and direct["status"] == "ok"
     g, g0 = _gain(s), _gain(direct)
     assert g0["energy_axisymmetric"] is not None
@@ -97,8 +90,9 @@ def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeyp
     assert "energy gain: unwrinkled branch at eps^-1 = " in log
 
 
-def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monkeypatch):
-    s = _run(tmp_path, "nogain", monkeypatch, fail=2)
+def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monkeypatch,
+                                                        coarse_quickstart):
+    s = _run(coarse_quickstart, tmp_path, "nogain", monkeypatch, fail=2)
     assert s["status"] == "ok"
     g = _gain(s)
     assert g["energy_axisymmetric"] is None and "not reached" in g["not_computed"]
@@ -108,13 +102,13 @@ def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monke
     assert s["T_I"] == pytest.approx(direct["T_I"], rel=1e-12)
 
 
-def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(direct, tmp_path,
-                                                                           monkeypatch):
+def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(
+        direct, tmp_path, monkeypatch, coarse_quickstart):
     """The branch followed from below the onset can open onto the wrinkled state on a mesh
     without the symmetry (as the path itself can): an end state whose wrinkle amplitude
     grew past the path's slide threshold gives no energy gain (ΔE would be ~0), with the
     reason, and the run stands."""
-    s = _run(tmp_path, "slidmarch", monkeypatch, fail=3)
+    s = _run(coarse_quickstart, tmp_path, "slidmarch", monkeypatch, fail=3)
     assert s["status"] == "ok"
     g = _gain(s)
     assert g["energy_axisymmetric"] is None

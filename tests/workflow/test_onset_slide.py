@@ -15,32 +15,16 @@ the same wrinkled state, N and energy, and the same energy gain.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
-import yaml
-
-from fvkfem.pipeline import run
-
-CASE = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
-
-
-def _run(tmp_path: Path, start: float) -> dict:
-    case = yaml.safe_load(CASE.read_text())
-    case["discretization"]["refinement"] = 0.4
-    case["continuation"]["start"] = start
-    case["output"] = {"fields": False, "pictures": False}
-    path = tmp_path / f"from{start:g}.yaml"
-    path.write_text(yaml.safe_dump(case))
-    return run(path, tmp_path / f"from{start:g}", verbose=False, allow_coarse=True)
 
 
 def _event(s: dict, kind: str) -> dict:
     return next(e for e in s["events"] if e["event"] == kind)
 
 
-def test_a_path_sliding_onto_wrinkles_reports_the_onset(tmp_path):
-    slid, ref = _run(tmp_path, 500.0), _run(tmp_path, 700.0)
+def test_a_path_sliding_onto_wrinkles_reports_the_onset(tmp_path, coarse_quickstart):
+    slid = coarse_quickstart(tmp_path, "from500", 500.0)
+    ref = coarse_quickstart(tmp_path, "from700", 700.0)
     assert slid["status"] == ref["status"] == "ok"
     on, on_ref = _event(slid, "onset"), _event(ref, "onset")
     assert on_ref["n_negative"] >= 1 and "detected" not in on_ref     # seen by the inertia
