@@ -1,13 +1,25 @@
 """Newton on one wrinkled-branch step, from a run's checkpoint (pipeline_drops.md).
 
     python3 validation/benchmarks/newton_wrinkled_step.py CASE.yaml RUN/checkpoints STEP \
-        H[,H...] [energy|residual|none ...]
+        H[,H...] [energy|residual|none|accuracy|krylov|softchord ...]
 
 Rebuilds the run's problem from its case (same mesh, from the mesh cache), reads the state
 and the secant predictor's previous state of checkpoint STEP, and for each step length H
 (decades of ε⁻¹) and line search runs Newton from the secant predictor at ε⁻¹ · 10^H,
 printing the residual and step length of every iteration, and the times of one assembly,
 one first and one repeated factorisation, one residual and one solve at the checkpoint.
+
+Probes besides the line searches (session 8, pipeline_drops.md):
+  accuracy   full Newton steps, printing the linear residual |K dx + R| / |R| of each
+             direct solve (is the erratic convergence the linear algebra's?);
+  krylov     Newton whose linear systems are solved by GMRES (rtol 1e-9) preconditioned by
+             the checkpoint's factorisation (one factorisation for the whole step);
+  softchord  chord steps with the checkpoint's factorisation on the complement of the six
+             softest modes (eigsh, shift-invert at 0, mass metric), plus a small Newton in
+             their span with the exact projected tangent;
+  tangent    Newton (energy line search) from the tangent predictor x + h dx/ds instead
+             of the secant one, dx/ds = -K^-1 dR/ds from the checkpoint's factorisation
+             (R is affine in D, so dR/dD is a difference of two residuals).
 """
 
 from __future__ import annotations
@@ -18,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse.linalg as sla
 
 from fvkfem.case.loader import load_case
 from fvkfem.case.scene import Scene
@@ -55,11 +68,18 @@ def main(case_path: str, ckpt_dir: str, step: str, hs: str, *searches: str) -> N
     d = np.diff(t)
     print(f"assembly {d[0]:.2f} s, factorisation {d[1]:.2f} s (first) {d[2]:.2f} s "
           f"(repeated), residual {d[3]:.3f} s, solve {d[4]:.3f} s")
+    # the probes' factorisation of the checkpoint's tangent, on its own handle (Newton
+    # below refactorises ``solver``, whose factors ``fac`` would then silently follow)
+    fac = ctx.linear_solver().factorize(K) if set(searches) & set(PROBES) else None
     for h in (float(a) for a in hs.split(",")):
         for ls in searches or ("energy",):
             xg = secant_predictor(x, xp, h, s - sp)
             P.set_param("D", scene.D_at(10 ** (s + h)))
             t0 = time.perf_counter()
+            if ls in PROBES:
+                PROBES[ls](P, xg, solver, fac, (x, s), scene)
+                print(f"h = {h}, {ls}: {time.perf_counter() - t0:.1f} s")
+                continue
             try:
                 res = newton(P, xg, ctx, max_iter=15, linear_solver=solver,
                              line_search=None if ls == "none" else ls)
@@ -72,6 +92,110 @@ def main(case_path: str, ckpt_dir: str, step: str, hs: str, *searches: str) -> N
                 print(f"    {rec['iteration']:3d}  |R| = {rec['residual']:.2e}"
                       + (f"  alpha {rec['alpha']:.3g}  step {rec['step']:.2e}"
                          if "alpha" in rec else ""))
+
+
+def _tol(r: np.ndarray) -> float:
+    """The Newton tolerance of these probes: 1e-10 of max(|R(predictor)|, 1e-3)."""
+    return 1e-10 * max(float(np.linalg.norm(r)), 1e-3)
+
+
+def probe_accuracy(P, x, solver, fac, at, scene) -> None:
+    """Full Newton steps with the linear residual of every direct solve."""
+    r = P.residual(x)
+    tol = _tol(r)
+    for it in range(15):
+        r, K = P.residual_and_tangent(x)
+        nr = float(np.linalg.norm(r))
+        if nr <= tol:
+            break
+        dx = -solver.factorize(K).solve(r)
+        print(f"    {it:3d}  |R| = {nr:.2e}  |K dx + R|/|R| = "
+              f"{np.linalg.norm(K @ dx + r) / nr:.1e}  |dx| = {np.linalg.norm(dx):.2e}")
+        x = x + dx
+    print(f"    final |R| = {np.linalg.norm(P.residual(x)):.2e} (tol {tol:.1e})")
+
+
+def probe_krylov(P, x, solver, fac, at, scene) -> None:
+    """Newton with GMRES preconditioned by the checkpoint's factorisation ``fac``."""
+    pre = sla.LinearOperator((P.n, P.n), matvec=fac.solve, dtype=float)
+    r, K = P.residual_and_tangent(x)
+    tol, total = _tol(r), 0
+    for it in range(30):
+        nr = float(np.linalg.norm(r))
+        if nr <= tol:
+            break
+        count = [0]
+        dx, _ = sla.gmres(K, -r, M=pre, rtol=1e-9, atol=0.0, restart=60, maxiter=3,
+                          callback=lambda _res: count.__setitem__(0, count[0] + 1),
+                          callback_type="pr_norm")
+        total += count[0]
+        print(f"    {it:3d}  |R| = {nr:.2e}  GMRES {count[0]:3d}  |K dx + R|/|R| = "
+              f"{np.linalg.norm(K @ dx + r) / nr:.1e}  |dx| = {np.linalg.norm(dx):.2e}")
+        x = x + dx
+        r, K = P.residual_and_tangent(x)
+    print(f"    {'converged' if np.linalg.norm(r) <= tol else 'NOT converged'}: "
+          f"{total} GMRES iterations (preconditioner solves), 0 new factorisations")
+
+
+def probe_softchord(P, x, solver, fac, at, scene, n_soft: int = 6, its: int = 60) -> None:
+    """Chord steps off the soft span, a projected Newton in it (see the docstring)."""
+    x_ck, s = at
+    D_target = P.get_param("D")
+    P.set_param("D", scene.D_at(10 ** s))
+    _, K_ck = P.residual_and_tangent(x_ck)
+    P.set_param("D", D_target)
+    M = P.mass_matrix()
+    op = sla.LinearOperator(K_ck.shape, matvec=fac.solve, dtype=float)
+    vals, Phi = sla.eigsh(K_ck, k=n_soft, M=M, sigma=0.0, OPinv=op, which="LM", tol=1e-6)
+    print(f"    softest eigenvalues at the checkpoint: {np.sort(vals)}")
+    r = P.residual(x)
+    tol = _tol(r)
+    for it in range(its):
+        dx = -fac.solve(r)
+        dx -= Phi @ (Phi.T @ (M @ dx))
+        x = x + dx
+        r, K = P.residual_and_tangent(x)
+        y = -np.linalg.solve(Phi.T @ (K @ Phi), Phi.T @ r)
+        x = x + Phi @ y
+        r = P.residual(x)
+        nr = float(np.linalg.norm(r))
+        if it < 5 or it % 10 == 9:
+            print(f"    {it:3d}  |R| = {nr:.2e}  |dx| = {np.linalg.norm(dx):.2e}  "
+                  f"|y| = {np.linalg.norm(y):.2e}")
+        if nr <= tol or not np.isfinite(nr):
+            break
+    print(f"    {'converged' if nr <= tol else 'NOT converged'} after {it + 1} chord steps")
+
+
+def probe_tangent(P, x_sec, solver, fac, at, scene) -> None:
+    """Newton (energy line search) from the tangent predictor; the secant's |R| beside."""
+    x_ck, s = at
+    D_target = P.get_param("D")
+    D_ck = scene.D_at(10 ** s)
+    P.set_param("D", D_ck)
+    r0 = P.residual(x_ck)
+    P.set_param("D", 2.0 * D_ck)
+    dR_dD = (P.residual(x_ck) - r0) / D_ck
+    # s = log10(eps^-1) and D ∝ 1/eps^-1 at fixed Y: dD/ds = -ln(10) D
+    dx_ds = -fac.solve(dR_dD * (-np.log(10.0) * D_ck))
+    h = np.log10(D_ck / D_target)
+    x = x_ck + h * dx_ds
+    P.set_param("D", D_target)
+    print(f"    predictor |R|: tangent {np.linalg.norm(P.residual(x)):.2e}, secant "
+          f"{np.linalg.norm(P.residual(x_sec)):.2e}; |x_tangent - x_secant| = "
+          f"{np.linalg.norm(x - x_sec):.2e}")
+    try:
+        res = newton(P, x, None, max_iter=15, linear_solver=solver, line_search="energy")
+        hist, ok = res.history, True
+    except ConvergenceError as exc:
+        hist, ok = exc.details.get("history") or [], False
+    print(f"    {'converged' if ok else 'NOT converged'} in {len(hist) - 1} iterations: |R| "
+          + " ".join(f"{rec['residual']:.1e}" for rec in hist))
+
+
+#: probes selectable in place of a line search
+PROBES = {"accuracy": probe_accuracy, "krylov": probe_krylov, "softchord": probe_softchord,
+          "tangent": probe_tangent}
 
 
 if __name__ == "__main__":
