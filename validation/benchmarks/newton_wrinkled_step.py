@@ -1,7 +1,7 @@
 """Newton on one wrinkled-branch step, from a run's checkpoint (pipeline_drops.md).
 
     python3 validation/benchmarks/newton_wrinkled_step.py CASE.yaml RUN/checkpoints STEP \
-        H[,H...] [energy|residual|none|accuracy|krylov|softchord ...]
+        H[,H...] [energy|residual|none|accuracy|krylov|softchord|tangent ...]
 
 Rebuilds the run's problem from its case (same mesh, from the mesh cache), reads the state
 and the secant predictor's previous state of checkpoint STEP, and for each step length H
