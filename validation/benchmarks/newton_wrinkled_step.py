@@ -18,8 +18,8 @@ Probes besides the line searches (session 8, pipeline_drops.md):
              softest modes (eigsh, shift-invert at 0, mass metric), plus a small Newton in
              their span with the exact projected tangent;
   tangent    Newton (energy line search) from the tangent predictor x + h dx/ds instead
-             of the secant one, dx/ds = -K^-1 dR/ds from the checkpoint's factorisation
-             (R is affine in D, so dR/dD is a difference of two residuals).
+             of the secant one, dx/ds = -K^-1 dR/ds at the checkpoint
+             (:func:`fvkfem.numerics.bendability.tangent_predictor`).
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from fvkfem.case.loader import load_case
 from fvkfem.case.scene import Scene
 from fvkfem.errors import ConvergenceError
 from fvkfem.numerics.context import SolverContext
+from fvkfem.numerics.bendability import tangent_predictor
 from fvkfem.numerics.continuation import secant_predictor
 from fvkfem.numerics.newton import newton
 from fvkfem.workflow import mesh
@@ -173,13 +174,8 @@ def probe_tangent(P, x_sec, solver, fac, at, scene) -> None:
     D_target = P.get_param("D")
     D_ck = scene.D_at(10 ** s)
     P.set_param("D", D_ck)
-    r0 = P.residual(x_ck)
-    P.set_param("D", 2.0 * D_ck)
-    dR_dD = (P.residual(x_ck) - r0) / D_ck
-    # s = log10(eps^-1) and D ∝ 1/eps^-1 at fixed Y: dD/ds = -ln(10) D
-    dx_ds = -fac.solve(dR_dD * (-np.log(10.0) * D_ck))
-    h = np.log10(D_ck / D_target)
-    x = x_ck + h * dx_ds
+    dx_ds = tangent_predictor(P, x_ck, scene.D_at, s)   # the path's own first-step predictor
+    x = x_ck + np.log10(D_ck / D_target) * dx_ds        # h = s_target - s (D ∝ 1/eps^-1)
     P.set_param("D", D_target)
     print(f"    predictor |R|: tangent {np.linalg.norm(P.residual(x)):.2e}, secant "
           f"{np.linalg.norm(P.residual(x_sec)):.2e}; |x_tangent - x_secant| = "
