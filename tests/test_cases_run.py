@@ -93,7 +93,7 @@ def _assert_every_drop(case: Path, s: dict, out: Path) -> None:
         return
     for k, d in enumerate(s["drops"]):
         tf = d["reference"]["tension_field_2d"]
-        assert "tension field" in d["reference"]["zone_source"]
+        assert "tension-field solution" in d["reference"]["zone_source"]
         e = d["errors"]["vs_tension_field_2d"]
         assert e["T_I"] == pytest.approx(d["T_I"] / tf["T_I"] - 1.0)
         assert "2D tension-field solution" in e["source"]

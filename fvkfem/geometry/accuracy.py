@@ -128,7 +128,12 @@ class ContactRule:
         """The size across the line (first layer, or the isotropic size) for a layer of
         width ``ell`` on a circle of ``radius``."""
         x = self.h0_over_ell if self.layered else self.h_over_ell
-        return min(x * ell, self.h_over_window * max(2.0 * ell, 0.02 * radius))
+        return min(x * ell, self.window_cap(ell, radius))
+
+    def window_cap(self, ell: float, radius: float) -> float:
+        """The largest size across the line that the rule makes: ``h_over_window`` times
+        the analysis' window max(2 l*, 0.02 R)."""
+        return self.h_over_window * max(2.0 * ell, 0.02 * radius)
 
 
 def element_model(element: str) -> ElementModel:

@@ -30,7 +30,11 @@ The case (:func:`check_mesh_tolerance`):
    h0/l*, the growth) about the tolerance's own spec; the constant of each term of
    :data:`fvkfem.geometry.accuracy.MODELS` is re-fitted as the largest
    ``(|e| - |e_base|) / x^p`` over quantities, scenes and levels, and must not exceed the
-   stated one (the model is conservative where it was calibrated);
+   stated one (the model is conservative where it was calibrated). A level of a size
+   across the line (h0, h_iso) above the sizing's window cap (``ContactRule.window_cap``,
+   h_over_window x max(2 l*, 0.02 R)) is a mesh the sizing never builds: it is run and
+   listed, not fitted (measured: Morley on C3, l* = R/42, at 3 l* > cap 2.45 l*: T_O
+   error 2.8e-2, against 3.7e-3 at the base, which the cap holds at 2.45 l*);
 2. *verification*: the pipeline's default mesh at the element's tolerance, for every
    element, on scenes that the calibration did not use: every discretisation error
    within the tolerance (phi left out where the analysis capped its windows);
@@ -248,6 +252,10 @@ def _scenes(params: dict, key: str) -> list[MeshScene]:
     return [MeshScene(name, **kw) for name, kw in params[key].items()]
 
 
+#: the swept features that set the size across the contact line (capped by the window)
+ACROSS = ("h0", "h_iso")
+
+
 def _refit(rows: list[dict], base: dict, x_of, p: float) -> float:
     """Largest (|e| - |e_base|) / x^p over the rows and quantities (>= 0)."""
     c = 0.0
@@ -267,10 +275,15 @@ def _calibrate(params: dict, quick: bool) -> tuple[list[dict], list[dict], bool]
     for element, sw in sweeps.items():
         tol = _tolerance(params, "calibration_tolerance", element)
         model = MODELS[element]
+        # the largest size across the line that the sizing makes (in l*): the analysis'
+        # window cap of ContactRule.across; across-sweeps beyond it measure a mesh the
+        # sizing never builds (there the window term, not h0/h_iso, sets the error)
+        rule = contact_rule(element, tol)
         for s in scenes[: 1 if quick else None]:
             base = measure(s, element, tol, label="base")
             rows.append(base)
             ell = _ell_star(s)
+            x_cap = rule.window_cap(ell, 1.0) / ell
             for feature, values in sw.items():
                 frows = []
                 for v in values:
@@ -278,18 +291,25 @@ def _calibrate(params: dict, quick: bool) -> tuple[list[dict], list[dict], bool]
                     r = measure(s, element, tol, spec=feature_spec(s, element, tol, **kw),
                                 label=f"{feature}={v:g}")
                     r["x"] = (2 * math.pi / v) if feature == "n_theta" else float(v)
+                    r["beyond_window_cap"] = feature in ACROSS and r["x"] > x_cap
                     rows.append(r)
                     frows.append(r)
                 term = {"n_theta": model.tangential,
                         "h0": model.radial, "h_iso": model.isotropic}.get(feature)
                 if term is None:
                     continue
-                c = _refit(frows, base, lambda r: r["x"], term.p)
-                good = c <= term.C
+                used = [r for r in frows if not r["beyond_window_cap"]]
+                c = _refit(used, base, lambda r: r["x"], term.p) if used else math.nan
+                good = bool(used) and c <= term.C
                 ok &= good
                 fits.append({"element": element, "scene": s.name, "term": feature,
                              "p": term.p, "C stated": term.C, "C re-fitted": c,
-                             "conservative": good, "l*/R": ell})
+                             "conservative": good, "l*/R": ell,
+                             "levels used": ", ".join(f"{r['x']:.3g}" for r in used) or "none",
+                             "beyond the window cap (not used)":
+                                 ", ".join(f"{r['x']:.3g} (worst {r['worst']:.2e})"
+                                           for r in frows if r["beyond_window_cap"])
+                                 + (f" > {x_cap:.2f}" if len(used) < len(frows) else "")})
     return rows, fits, ok
 
 
@@ -349,7 +369,7 @@ def check_mesh_tolerance(case, quick: bool, figdir: Path) -> CheckResult:
     def tab(rows: list[dict]) -> list[dict]:
         keep = ("scene", "element", "tolerance", "label", "dofs", "newton", "time_s",
                 "e_T_I", "e_T_O", "e_w0", "e_phi", "phi_capped", "offset_T_I", "offset_T_O",
-                "offset_phi", "worst")
+                "offset_phi", "worst", "beyond_window_cap")
         return [{k: r[k] for k in keep if k in r} for r in rows]
     return CheckResult(calib_ok and ver_ok, summary,
                        tables=[("verification (default mesh at the tolerance)", tab(ver)),

@@ -42,3 +42,42 @@ def test_tighter_tolerance_is_more_accurate_and_costs_more():
     assert tight["dofs"] > loose["dofs"]
     assert tight["worst"] <= 2e-3
     assert tight["worst"] < loose["worst"]
+
+
+def test_refit_lists_but_does_not_fit_sizes_beyond_the_window_cap(monkeypatch):
+    """The calibration's bookkeeping (fake errors, no FE run): an h_iso level above the
+    sizing's window cap (ContactRule.window_cap, which the default mesh never exceeds) is
+    run and listed but not fitted; a level within the cap whose excess exceeds the stated
+    constant still fails the fit."""
+    import math
+
+    import fvkfem.validation.checks_mesh as cm
+    from fvkfem.geometry.accuracy import MODELS, contact_rule
+
+    ell, tol = 0.0236, 1e-2                       # C3's l*/R; Morley's calibration tolerance
+    cap = contact_rule("morley", tol).window_cap(ell, 1.0) / ell
+    assert 2.0 < cap < 3.0, cap                   # 2.45 l*: 3 l* is beyond it, 2 l* within
+    C = MODELS["morley"].isotropic.C
+    errors = {"base": 1e-3, "h_iso=3": 0.5, "h_iso=2": None}
+
+    def fake_measure(s, element, tolerance, *, spec=None, label="base"):
+        e = errors[label]
+        return {"scene": s.name, "element": element, "tolerance": tolerance, "label": label,
+                **{f"e_{k}": e for k in cm.QUANTITIES}, "worst": e}
+
+    monkeypatch.setattr(cm, "measure", fake_measure)
+    monkeypatch.setattr(cm, "feature_spec", lambda *a, **k: None)
+    monkeypatch.setattr(cm, "_ell_star", lambda s: ell)
+    params = {"calibration_tolerance": {"morley": tol},
+              "calibration_scenes": {"C3": {"gamma_tilde": 1e-3, "theta_deg": 120.0,
+                                            "eps_inv": 300.0, "tau_bar": 0.5}},
+              "sweeps": {"morley": {"h_iso": [3.0, 2.0]}}}
+    for e2, conservative in ((1e-3 + 0.5 * C * 2.0 ** 1.5, True),
+                             (1e-3 + 2.0 * C * 2.0 ** 1.5, False)):
+        errors["h_iso=2"] = e2
+        rows, fits, ok = cm._calibrate(params, quick=False)
+        (fit,) = fits
+        assert [r["beyond_window_cap"] for r in rows[1:]] == [True, False]
+        assert fit["levels used"] == "2" and fit["beyond the window cap (not used)"].startswith("3 ")
+        assert math.isclose(fit["C re-fitted"], (e2 - 1e-3) / 2.0 ** 1.5)
+        assert ok is conservative and fit["conservative"] is conservative

@@ -4,7 +4,8 @@ requirement: >-
   tau_bar_inf 0.4..10, load or clamped outer edge, free or clamped slope), every element's
   discretisation error of T_I, T_O, w(0) and phi against the 1D full FvK is within the
   tolerance; the constants of the error model (fvkfem.geometry.accuracy.MODELS) are not
-  exceeded by their re-fit on the calibration scenes; error against DOFs and against time
+  exceeded by their re-fit on the calibration scenes (on the sizes the sizing builds: a
+  level across the line above the window cap is run and listed, not fitted); error against DOFs and against time
   is shown for every element (Morley's isotropic constant also used the sweep of V4).
   Morley is verified at 3e-3: its isotropic default mesh at
   1e-3 is 0.3 M to 3.8 M DOFs on these scenes (beyond a 4 GB share of the machine);
@@ -31,7 +32,7 @@ params:
   sweeps:
     hhj: {n_theta: [48, 64, 96], h0: [2.0, 1.0]}
     argyris: {n_theta: [48, 64, 96], h0: [2.0, 1.0]}
-    morley: {h_iso: [3.0, 1.5]}
+    morley: {h_iso: [3.0, 2.0, 1.5]}
   sweeps_quick:
     hhj: {n_theta: [64]}
     morley: {h_iso: [2.0]}
