@@ -294,7 +294,8 @@ def flux_band(mesh, center, R: float, others=()) -> float:
     """Band width of :func:`contact_line_fluxes`: max(0.4 R, 6 x the contact-line edge
     length), at most half the distance to another drop's contact line or the sheet edge
     and R/2 (measured on polar meshes: 0.1 R at h = 0.14 R is too narrow, +1.4e-2; 0.2 R
-    gives 1.5e-3). The band is 0.4 R, the same on every mesh with h <= R/15: a band
+    gives 1.5e-3). The band is 0.4 R, the same on every mesh with h <= R/15 (for a drop
+    >= 0.8 R from the edge and from other drops' contact lines): a band
     that shrinks with h changes the measured quantity with the mesh (with max(0.15 R,
     6 h) the T_I error's local h-rate stepped from 1.37 to 2.00 where the band stopped
     shrinking: validation/benchmarks/tft_convergence_levels.md)."""

@@ -169,8 +169,9 @@ class Discretization(Section):
                   "per wavelength; refinement multiplies on top. null (default) = the "
                   "fixed sizing rules (isotropic bands at the bending lengths), as before "
                   "the calibration",
-        ge=1.0e-5, le=0.1, hint_low="below what the calibration covers (1e-5)",
-        hint_high="a relative error, e.g. 1e-3 for 0.1 %")
+        ge=1.0e-5, le=1.0e-2, hint_low="below what the calibration covers (1e-5)",
+        hint_high="above what the calibration covers (1e-2, 1 %; for a coarser look use "
+                  "refinement < 1)")
     refinement: float = key(1.0, doc="multiplies the mesh resolution of the tolerance "
                                      "(2 = twice as fine)", gt=0.0, le=32.0)
     sector: Union[Literal["none", "auto", "preferred"],

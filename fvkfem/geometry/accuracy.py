@@ -93,7 +93,8 @@ class ElementModel:
 #: whose wet phi window is capped by the analysis, so conservative elsewhere (the
 #: verification's errors are 4 to 50 times below the tolerance). Morley: phi on the
 #: scenes C1 (l* = R/103) and V4 (R/178): -4.3e-3 / -5.1e-3 at 3 l*, -2.1e-3 / -1.8e-3 at
-#: 1.5 l* (C = 2.13e-3 / 1.5^1.5 = 1.16e-3)
+#: 1.5 l* (C = 2.13e-3 / 1.5^1.5 = 1.16e-3; 3 l* is above C1's window cap at the largest
+#: tolerance, 2.5 l*, a size the sizing does not build there)
 MODELS: dict[str, ElementModel] = {
     "hhj": ElementModel(layered=True, tangential=Term(1.2, 2.0), radial=Term(1.3e-3, 4.0),
                         x_max=2.0),

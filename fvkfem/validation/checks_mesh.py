@@ -31,10 +31,14 @@ The case (:func:`check_mesh_tolerance`):
    :data:`fvkfem.geometry.accuracy.MODELS` is re-fitted as the largest
    ``(|e| - |e_base|) / x^p`` over quantities, scenes and levels, and must not exceed the
    stated one (the model is conservative where it was calibrated). A level of a size
-   across the line (h0, h_iso) above the sizing's window cap (``ContactRule.window_cap``,
-   h_over_window x max(2 l*, 0.02 R)) is a mesh the sizing never builds: it is run and
-   listed, not fitted (measured: Morley on C3, l* = R/42, at 3 l* > cap 2.45 l*: T_O
-   error 2.8e-2, against 3.7e-3 at the base, which the cap holds at 2.45 l*);
+   across the drop's contact line (h0 of the layered elements, h_iso of Morley) above
+   the sizing's window cap at the largest tolerance a case may ask for
+   (``ContactRule.window_cap`` at :data:`TOLERANCE_MAX`, h_over_window x max(2 l*,
+   0.02 R)) is a mesh the sizing never builds at refinement 1: it is run and listed, not
+   fitted (measured: Morley on C3, l* = R/42, at 3 l* > cap 2.45 l*: T_O error 2.8e-2,
+   against 3.7e-3 at the base, which the cap holds at 2.45 l*). The cap is the contact
+   line's (edge and hole lines have their own, from R_out and R_in), with l* of the 1D
+   FvK solution (the sizing's l* comes from the leading-order T_I, within a few %);
 2. *verification*: the pipeline's default mesh at the element's tolerance, for every
    element, on scenes that the calibration did not use: every discretisation error
    within the tolerance (phi left out where the analysis capped its windows);
@@ -55,6 +59,7 @@ import numpy as np
 
 from fvkfem.analysis.profiles import polar_fields
 from fvkfem.case.loader import parse_case
+from fvkfem.case.schema import Discretization
 from fvkfem.case.scene import Scene
 from fvkfem.geometry import (Layers, MeshSpec, build_mesh, estimate, fit_layers,
                              geometry_from_scene, memory_estimate)
@@ -254,6 +259,9 @@ def _scenes(params: dict, key: str) -> list[MeshScene]:
 
 #: the swept features that set the size across the contact line (capped by the window)
 ACROSS = ("h0", "h_iso")
+#: the largest discretization.tolerance a case may ask for (the schema's bound)
+TOLERANCE_MAX = float(next(m.le for m in Discretization.model_fields["tolerance"].metadata
+                           if hasattr(m, "le")))
 
 
 def _refit(rows: list[dict], base: dict, x_of, p: float) -> float:
@@ -275,12 +283,13 @@ def _calibrate(params: dict, quick: bool) -> tuple[list[dict], list[dict], bool]
     for element, sw in sweeps.items():
         tol = _tolerance(params, "calibration_tolerance", element)
         model = MODELS[element]
-        # the largest size across the line that the sizing makes (in l*): the analysis'
-        # window cap of ContactRule.across; across-sweeps beyond it measure a mesh the
-        # sizing never builds (there the window term, not h0/h_iso, sets the error)
-        rule = contact_rule(element, tol)
+        # the largest size across the contact line that the sizing makes at any tolerance
+        # a case may ask for (in l*): the window cap of ContactRule.across at the schema's
+        # largest tolerance; across-sweeps beyond it measure a mesh the sizing never builds
+        rule = contact_rule(element, TOLERANCE_MAX)
         for s in scenes[: 1 if quick else None]:
             base = measure(s, element, tol, label="base")
+            base["beyond_window_cap"] = False
             rows.append(base)
             ell = _ell_star(s)
             x_cap = rule.window_cap(ell, 1.0) / ell

@@ -201,7 +201,7 @@ def check_tft_convergence(case, quick: bool, figdir: Path) -> CheckResult:
     """Fitted h-rate (h ~ 1/refinement) of the T_I, T_O, phi errors in ``rate_window`` over
     >= 3 refinements; every quantity below ``bound`` on the finest level."""
     tb = float(_params(case, "tau_bar", 0.1))
-    refs = [float(r) for r in _params(case, "refinements", [0.5, 0.7, 1.0], quick)]
+    refs = [float(r) for r in _params(case, "refinements", [0.7, 1.0, 1.4], quick)]
     window = _params(case, "rate_window", [1.5, 3.0])
     bound = float(_params(case, "bound", 3e-3, quick))
     eta = float(_params(case, "eta", 1e-8))

@@ -55,7 +55,9 @@ def test_refit_lists_but_does_not_fit_sizes_beyond_the_window_cap(monkeypatch):
     from fvkfem.geometry.accuracy import MODELS, contact_rule
 
     ell, tol = 0.0236, 1e-2                       # C3's l*/R; Morley's calibration tolerance
-    cap = contact_rule("morley", tol).window_cap(ell, 1.0) / ell
+    # the cap is taken at the largest tolerance the schema allows, not the calibration's
+    assert cm.TOLERANCE_MAX == 1e-2
+    cap = contact_rule("morley", cm.TOLERANCE_MAX).window_cap(ell, 1.0) / ell
     assert 2.0 < cap < 3.0, cap                   # 2.45 l*: 3 l* is beyond it, 2 l* within
     C = MODELS["morley"].isotropic.C
     errors = {"base": 1e-3, "h_iso=3": 0.5, "h_iso=2": None}
@@ -81,3 +83,27 @@ def test_refit_lists_but_does_not_fit_sizes_beyond_the_window_cap(monkeypatch):
         assert fit["levels used"] == "2" and fit["beyond the window cap (not used)"].startswith("3 ")
         assert math.isclose(fit["C re-fitted"], (e2 - 1e-3) / 2.0 ** 1.5)
         assert ok is conservative and fit["conservative"] is conservative
+
+
+def test_refit_flags_only_sizes_across_the_line(monkeypatch):
+    """Layered sweeps: h0 levels above the window cap are flagged, n_theta levels (sizes
+    along the line, which the window does not cap) never are."""
+    import fvkfem.validation.checks_mesh as cm
+
+    ell = 0.0236                                  # cap 2.45 l* at the largest tolerance
+    def fake_measure(s, element, tolerance, *, spec=None, label="base"):
+        return {"scene": s.name, "element": element, "tolerance": tolerance, "label": label,
+                **{f"e_{k}": 1e-4 for k in cm.QUANTITIES}, "worst": 1e-4}
+
+    monkeypatch.setattr(cm, "measure", fake_measure)
+    monkeypatch.setattr(cm, "feature_spec", lambda *a, **k: None)
+    monkeypatch.setattr(cm, "_ell_star", lambda s: ell)
+    params = {"calibration_tolerance": {"hhj": 1e-3},
+              "calibration_scenes": {"C3": {"gamma_tilde": 1e-3, "theta_deg": 120.0,
+                                            "eps_inv": 300.0, "tau_bar": 0.5}},
+              "sweeps": {"hhj": {"n_theta": [8, 96], "h0": [3.0, 2.0]}}}
+    rows, fits, ok = cm._calibrate(params, quick=False)
+    flags = {r["label"]: r["beyond_window_cap"] for r in rows}
+    assert flags == {"base": False, "n_theta=8": False, "n_theta=96": False,
+                     "h0=3": True, "h0=2": False}
+    assert ok and [f["levels used"] for f in fits] == ["0.785, 0.0654", "2"]

@@ -7,7 +7,8 @@ Each level is :func:`fvkfem.validation.checks_tension_field.drop_run` (tau_bar =
 gamma/Y = 1e-5, theta = 90 deg, h ~ 1/refinement) with regularisation ``eta``; prints the
 relative errors against the leading-order TFT and the change at 10 eta. ``BAND`` (a
 probe): the width of the contact-line flux band fixed at BAND x R on every level instead
-of :func:`fvkfem.analysis.tension_field_2d.flux_band` (max(0.15 R, 6 h)).
+of :func:`fvkfem.analysis.tension_field_2d.flux_band` (max(0.4 R, 6 h) since session 9;
+max(0.15 R, 6 h) before).
 """
 
 from __future__ import annotations

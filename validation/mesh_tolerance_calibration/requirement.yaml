@@ -1,12 +1,13 @@
 requirement: >-
   The default mesh of discretization.tolerance meets it: on taut centred drop scenes that
-  the calibration did not use (gamma/Y 1e-5..1e-2, theta 45..150 deg, eps^-1 500..1e4,
+  the calibration did not use (V4's sweep also set Morley's isotropic constant; gamma/Y 1e-5..1e-2, theta 45..150 deg, eps^-1 500..1e4,
   tau_bar_inf 0.4..10, load or clamped outer edge, free or clamped slope), every element's
   discretisation error of T_I, T_O, w(0) and phi against the 1D full FvK is within the
   tolerance; the constants of the error model (fvkfem.geometry.accuracy.MODELS) are not
-  exceeded by their re-fit on the calibration scenes (on the sizes the sizing builds: a
-  level across the line above the window cap is run and listed, not fitted); error against DOFs and against time
-  is shown for every element (Morley's isotropic constant also used the sweep of V4).
+  exceeded by their re-fit on the calibration scenes (on the sizes the sizing builds at
+  tolerances up to the schema's 1e-2: a level of h0 or h_iso above the contact line's
+  window cap there is run and listed, not fitted); error against DOFs and against time
+  is shown for every element.
   Morley is verified at 3e-3: its isotropic default mesh at
   1e-3 is 0.3 M to 3.8 M DOFs on these scenes (beyond a 4 GB share of the machine);
   runs whose estimated peak memory exceeds max_memory_gb are skipped and listed. Cost of the full case:
