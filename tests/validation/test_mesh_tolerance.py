@@ -44,6 +44,28 @@ def test_tighter_tolerance_is_more_accurate_and_costs_more():
     assert tight["worst"] < loose["worst"]
 
 
+
+#: C3's l*/R (clamped slope, eps^-1 = 300): the contact line's window cap is 2.45 l* there
+C3_ELL = 0.0236
+C3 = {"C3": {"gamma_tilde": 1e-3, "theta_deg": 120.0, "eps_inv": 300.0, "tau_bar": 0.5}}
+
+
+def _fake_calibration(monkeypatch, error_of_label):
+    """checks_mesh with its FE runs replaced: every quantity of a run labelled L has the
+    error ``error_of_label(L)``, l*/R is C3's (the calibration's bookkeeping only)."""
+    import fvkfem.validation.checks_mesh as cm
+
+    def fake_measure(s, element, tolerance, *, spec=None, label="base"):
+        e = error_of_label(label)
+        return {"scene": s.name, "element": element, "tolerance": tolerance, "label": label,
+                **{f"e_{k}": e for k in cm.QUANTITIES}, "worst": e}
+
+    monkeypatch.setattr(cm, "measure", fake_measure)
+    monkeypatch.setattr(cm, "feature_spec", lambda *a, **k: None)
+    monkeypatch.setattr(cm, "_ell_star", lambda s: C3_ELL)
+    return cm
+
+
 def test_refit_lists_but_does_not_fit_sizes_beyond_the_window_cap(monkeypatch):
     """The calibration's bookkeeping (fake errors, no FE run): an h_iso level above the
     sizing's window cap (ContactRule.window_cap, which the default mesh never exceeds) is
@@ -51,28 +73,17 @@ def test_refit_lists_but_does_not_fit_sizes_beyond_the_window_cap(monkeypatch):
     constant still fails the fit."""
     import math
 
-    import fvkfem.validation.checks_mesh as cm
     from fvkfem.geometry.accuracy import MODELS, contact_rule
 
-    ell, tol = 0.0236, 1e-2                       # C3's l*/R; Morley's calibration tolerance
+    errors = {"base": 1e-3, "h_iso=3": 0.5, "h_iso=2": None}
+    cm = _fake_calibration(monkeypatch, errors.__getitem__)
+    ell, tol = C3_ELL, 1e-2                       # C3's l*/R; Morley's calibration tolerance
     # the cap is taken at the largest tolerance the schema allows, not the calibration's
     assert cm.TOLERANCE_MAX == 1e-2
     cap = contact_rule("morley", cm.TOLERANCE_MAX).window_cap(ell, 1.0) / ell
     assert 2.0 < cap < 3.0, cap                   # 2.45 l*: 3 l* is beyond it, 2 l* within
     C = MODELS["morley"].isotropic.C
-    errors = {"base": 1e-3, "h_iso=3": 0.5, "h_iso=2": None}
-
-    def fake_measure(s, element, tolerance, *, spec=None, label="base"):
-        e = errors[label]
-        return {"scene": s.name, "element": element, "tolerance": tolerance, "label": label,
-                **{f"e_{k}": e for k in cm.QUANTITIES}, "worst": e}
-
-    monkeypatch.setattr(cm, "measure", fake_measure)
-    monkeypatch.setattr(cm, "feature_spec", lambda *a, **k: None)
-    monkeypatch.setattr(cm, "_ell_star", lambda s: ell)
-    params = {"calibration_tolerance": {"morley": tol},
-              "calibration_scenes": {"C3": {"gamma_tilde": 1e-3, "theta_deg": 120.0,
-                                            "eps_inv": 300.0, "tau_bar": 0.5}},
+    params = {"calibration_tolerance": {"morley": tol}, "calibration_scenes": C3,
               "sweeps": {"morley": {"h_iso": [3.0, 2.0]}}}
     for e2, conservative in ((1e-3 + 0.5 * C * 2.0 ** 1.5, True),
                              (1e-3 + 2.0 * C * 2.0 ** 1.5, False)):
@@ -88,19 +99,8 @@ def test_refit_lists_but_does_not_fit_sizes_beyond_the_window_cap(monkeypatch):
 def test_refit_flags_only_sizes_across_the_line(monkeypatch):
     """Layered sweeps: h0 levels above the window cap are flagged, n_theta levels (sizes
     along the line, which the window does not cap) never are."""
-    import fvkfem.validation.checks_mesh as cm
-
-    ell = 0.0236                                  # cap 2.45 l* at the largest tolerance
-    def fake_measure(s, element, tolerance, *, spec=None, label="base"):
-        return {"scene": s.name, "element": element, "tolerance": tolerance, "label": label,
-                **{f"e_{k}": 1e-4 for k in cm.QUANTITIES}, "worst": 1e-4}
-
-    monkeypatch.setattr(cm, "measure", fake_measure)
-    monkeypatch.setattr(cm, "feature_spec", lambda *a, **k: None)
-    monkeypatch.setattr(cm, "_ell_star", lambda s: ell)
-    params = {"calibration_tolerance": {"hhj": 1e-3},
-              "calibration_scenes": {"C3": {"gamma_tilde": 1e-3, "theta_deg": 120.0,
-                                            "eps_inv": 300.0, "tau_bar": 0.5}},
+    cm = _fake_calibration(monkeypatch, lambda label: 1e-4)
+    params = {"calibration_tolerance": {"hhj": 1e-3}, "calibration_scenes": C3,
               "sweeps": {"hhj": {"n_theta": [8, 96], "h0": [3.0, 2.0]}}}
     rows, fits, ok = cm._calibrate(params, quick=False)
     flags = {r["label"]: r["beyond_window_cap"] for r in rows}
