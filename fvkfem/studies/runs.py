@@ -11,8 +11,16 @@ exception (a bug) is returned as ``status: failed`` too, so one point never stop
 study, but it is not cached (the next attempt runs again).
 
 Another live process on this machine running the very same folder (its ``running.pid``
-names it and its log is fresh) is waited for, then its result reused; a killed run's
-folder (dead pid) is simply run again.
+names it and its log is fresh) is waited for, then its result reused.
+
+A run that was interrupted (a signal, or its process killed) is resumed, not recomputed,
+when it was started under the same key (``FOLDER/partial.json``: the key, the first
+part's start, the parts so far and their wall time) and left checkpoints: the pipeline
+continues from the last one (:func:`fvkfem.pipeline.run` with ``resume``), so a study
+longer than one process's life (a validation case of several hours) is computed in parts
+by the same code. The provenance then says ``parts`` and the first start; the wall time
+is that of all parts (a killed part counts up to its last checkpoint's summary). Without
+checkpoints, or under another key, the folder is run again from the start.
 """
 
 from __future__ import annotations
@@ -41,6 +49,8 @@ from .onset import plan
 LIVE_LOG_S = 900.0
 #: polling interval while waiting for another process's run [s]
 WAIT_S = 15.0
+#: the record of a run started under a key and not yet finished (see the module docstring)
+PARTIAL = "partial.json"
 
 #: the provenance of every run folder served inside :func:`recording` (None: not recorded)
 _RECORDS: ContextVar["list[dict[str, Any]] | None"] = ContextVar("fvkfem_run_records",
@@ -139,15 +149,24 @@ def _run_folder(case_text: str, folder: Path, options: dict[str, Any], fresh: bo
         hit = cached_summary(folder, key)
         if hit is not None:
             return hit
+    prior = None if fresh else _resumable(folder, key)
     (folder / "provenance.json").unlink(missing_ok=True)
     atomic_write_text(case_path, case_text)
     atomic_write_text(owner, f"{socket.gethostname()} {os.getpid()}")
     t0, started = time.perf_counter(), utc_now()
+    part = {"key": key, "started": prior["started"] if prior else started,
+            "parts": (prior["parts"] if prior else 0) + 1,
+            "wall_s": max(float(prior.get("wall_s") or 0.0), _summary_wall(folder))
+            if prior else 0.0}
+    write_json(folder / PARTIAL, part)
     cacheable = True
     try:
         summary = run(case_path, folder, verbose=verbose,
-                      allow_coarse=bool(options.get("allow_coarse", False)))
+                      allow_coarse=bool(options.get("allow_coarse", False)),
+                      resume=prior is not None)
     except Interrupted:
+        write_json(folder / PARTIAL, {**part, "wall_s": part["wall_s"] +
+                                      time.perf_counter() - t0})
         raise
     except FvkError as exc:
         summary = _failed_summary(folder, f"{type(exc).__name__}: {exc}")
@@ -158,17 +177,42 @@ def _run_folder(case_text: str, folder: Path, options: dict[str, Any], fresh: bo
                                   trace=traceback.format_exc())
     finally:
         owner.unlink(missing_ok=True)
-    wall = time.perf_counter() - t0
+    wall = part["wall_s"] + time.perf_counter() - t0
+    resumed = {"parts": part["parts"], "first_started": part["started"]} \
+        if part["parts"] > 1 else {}
     if cacheable:
         threads = {p["internal_api"]: p["num_threads"] for p in threadpool_info()}
         stamp = Stamp.now(key, options, str(summary.get("status")), wall, threads,
-                          started=started)
+                          started=part["started"])
         stamp.write(folder)
-        summary["provenance"] = {**stamp.__dict__, "reused": False, "folder": str(folder)}
+        (folder / PARTIAL).unlink(missing_ok=True)
+        summary["provenance"] = {**stamp.__dict__, "reused": False, "folder": str(folder),
+                                 **resumed}
     else:
         summary["provenance"] = {"key": key, "reused": False, "folder": str(folder),
-                                 "wall_s": wall, "cached": False}
+                                 "wall_s": wall, "cached": False, **resumed}
     return summary
+
+
+def _resumable(folder: Path, key: str) -> dict[str, Any] | None:
+    """The interrupted run of ``key`` in ``folder`` that left checkpoints (its
+    ``partial.json``), else None (nothing to resume: run from the start)."""
+    try:
+        part = json.loads((folder / PARTIAL).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(part, dict) or part.get("key") != key or \
+            not (folder / "checkpoints" / "manifest.json").is_file():
+        return None
+    return part
+
+
+def _summary_wall(folder: Path) -> float:
+    """The wall time the folder's (interrupted) summary accounts for [s], 0 if unknown."""
+    try:
+        return float(json.loads((folder / "summary.json").read_text())["wall_time_s"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return 0.0
 
 
 def plan_folder(case_text: str, folder: Path, *, fresh: bool = False) -> dict[str, Any]:

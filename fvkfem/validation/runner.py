@@ -51,7 +51,11 @@ def case_provenance(records: list[dict[str, Any]]) -> dict[str, Any]:
     commits = sorted({(str(r.get("commit") or "unknown")[:12] +
                        (" (dirty)" if r.get("dirty") else "")) for r in reused})
     dates = sorted(str(r.get("computed") or r.get("finished") or "?") for r in reused)
+    parts = [r for r in fresh if int(r.get("parts") or 1) > 1]
     return {"runs": len(records), "computed": len(fresh), "reused": len(reused),
+            "resumed": len(parts),
+            "resumed_first_started": min((str(r.get("first_started")) for r in parts),
+                                         default=None),
             "computed_wall_s": sum(float(r.get("wall_s") or 0.0) for r in fresh),
             "reused_wall_s": sum(float(r.get("wall_s") or 0.0) for r in reused),
             "reused_commits": commits,
@@ -60,16 +64,22 @@ def case_provenance(records: list[dict[str, Any]]) -> dict[str, Any]:
 
 def provenance_text(p: dict[str, Any]) -> str:
     """One cell of the report's provenance column."""
+    resumed = ""
+    if p.get("resumed"):
+        resumed = (f"; {p['resumed']} of them resumed from the checkpoints of an earlier, "
+                   f"interrupted process of the same code (first started "
+                   f"{p['resumed_first_started']})")
     if not p.get("reused"):
         n = p.get("runs", 0)
-        return "computed on this run" + (f" ({n} run{'s' * (n != 1)})" if n else "")
+        return "computed on this run" + (f" ({n} run{'s' * (n != 1)})" if n else "") \
+            + resumed
     d0, d1 = p["reused_dates"]
     when = d0 if d0 == d1 else f"{d0} to {d1}"
     text = (f"reused {p['reused']} of {p['runs']} runs from commit "
             f"{', '.join(p['reused_commits'])}, computed {when}, their wall time "
             f"{p['reused_wall_s']:.0f} s")
     if p.get("computed"):
-        text += f"; {p['computed']} computed on this run"
+        text += f"; {p['computed']} computed on this run" + resumed
     return text
 
 
@@ -125,6 +135,7 @@ def write_report(results: list[tuple[ValidationCase, CheckResult]], quick: bool,
     code = (f"commit {commit[:12]}" + (" with uncommitted changes" if dirty else "")
             if commit else "a source tree outside git")
     reused = [c.name for c, r in results if r.provenance.get("reused")]
+    resumed = [c.name for c, r in results if r.provenance.get("resumed")]
     command = ("fvkfem validate" + (" --quick" if quick else "") +
                (" --fresh" if fresh else "") +
                "".join(f" --case {c.name}" for c, _ in results if not_run))
@@ -144,7 +155,9 @@ def write_report(results: list[tuple[ValidationCase, CheckResult]], quick: bool,
          "of the same code (cache key: case text + hash of the package source), named in "
          "the provenance column with the commit, date and wall time that computed them; "
          "`fvkfem validate --fresh` recomputes them."),
-        "",
+        *([f"Some runs of {', '.join(resumed)} were resumed from the checkpoints of an "
+           "earlier, interrupted process of the same code (same cache key); the "
+           "provenance column says how many.", ""] if resumed else [""]),
         *([f"Not run by this command (not selected): {', '.join(not_run)} — this report "
            "makes no statement about them.", ""] if not_run else []),
         "## Requirements",
