@@ -26,6 +26,7 @@ from fvkfem.geometry.budget import MEMORY_BASE
 
 from .reference import WRINKLE_PREFACTOR, Reference
 from .tft_mesh import design_spec as tft_design_spec
+from .tft_mesh import theory_zones as tft_theory_zones
 
 #: refuse meshes predicted above this many vertices
 MAX_VERTICES = 2_000_000
@@ -169,8 +170,10 @@ def plan(scene: Scene, ref: Reference, *, refinement: float | None = None,
     (:func:`fvkfem.workflow.tft_mesh.design_spec`)."""
     sector = sector_angle(scene, ref)
     geom = geometry_from_scene(scene, sector_angle_deg=sector)
-    if ref.tension_field_2d is not None and sector is None:
-        return _tft_plan(scene, ref, geom, refinement, eps_inv)
+    if sector is None:
+        zones, N_min = designed_zones(scene, ref)
+        if zones is not None:
+            return _tft_plan(scene, ref, geom, refinement, eps_inv, zones, N_min)
     spec, N = mesh_spec(scene, ref, refinement=refinement, eps_inv=eps_inv)
     if spec.layers:      # bands clear of every other circle of this geometry
         layers, notes = fit_layers(geom, spec.layers, spec.refinement)
@@ -181,11 +184,26 @@ def plan(scene: Scene, ref: Reference, *, refinement: float | None = None,
     return MeshPlan(sector, geom, spec, N, N_source=design_number(scene, ref, ell_bc)[1])
 
 
+def designed_zones(scene: Scene, ref: Reference) -> tuple[dict | None, float | None]:
+    """(zones, N_min) a full-sheet mesh is designed from, or (None, None) for the sizes
+    of :func:`mesh_spec`: the 2D tension field where it is the reference; for a centred
+    drop whose 1D state is unstable at the run's bendability (``ref.critical_m``: the
+    full disc will wrinkle), the axisymmetric theory's zone, with that critical m as a
+    lower bound of the design wrinkle number (the quickstart drop: N_CM = 18.7, 1D m_c =
+    23, the sector's N = 23)."""
+    if ref.tension_field_2d is not None:
+        return ref.tension_field_2d, None
+    if scene.has_drops and scene.n_drops == 1 and scene.is_axisymmetric and \
+            ref.critical_m and ref.drops and ref.drops[0].L_I is not None:
+        return tft_theory_zones(scene, ref.drops), float(ref.critical_m)
+    return None, None
+
+
 def _tft_plan(scene: Scene, ref: Reference, geom, refinement: float | None,
-              eps_inv: float | None) -> MeshPlan:
+              eps_inv: float | None, zones: dict, N_min: float | None) -> MeshPlan:
     """The plan of a mesh designed from the tension field (case sizes applied last)."""
     disc = scene.discretization
-    des = tft_design_spec(scene, ref.tension_field_2d, eps_inv=eps_inv,
+    des = tft_design_spec(scene, zones, eps_inv=eps_inv, N_min=N_min,
                           refinement=refinement if refinement is not None else disc.refinement)
     L, spec, over = scene.length_scale, des.spec, {}
     if disc.h_contact is not None:
@@ -195,7 +213,8 @@ def _tft_plan(scene: Scene, ref: Reference, geom, refinement: float | None,
     if over:
         spec = replace(spec, **over)
     src = ("N = " + ", ".join(f"{d.N_design:.3g}" for d in des.drops) + " per drop: the "
-           "design wrinkle number of the tension-field zones (fvkfem.workflow.tft_mesh)")
+           "design wrinkle number of the tension-field zones (fvkfem.workflow.tft_mesh"
+           + (f"; at least the 1D critical m = {N_min:g}" if N_min else "") + ")")
     return MeshPlan(None, geom, spec, des.N if des.drops else None, N_source=src,
                     checks=des.checks(), design=des.to_dict(L))
 

@@ -1,5 +1,8 @@
 """A full-sheet FvK mesh designed from the 2D tension-field solution of the same scene.
 
+(A centred drop run on the full disc gets the same design from the axisymmetric
+tension-field theory, :func:`theory_zones`, when its 1D state is unstable to wrinkles.)
+
 Where a scene has no axial symmetry (several drops, an off-centre drop) the wrinkles live
 in the zones the tension-field (TFT) solution predicts
 (:func:`fvkfem.workflow.tension_field.solve_tension_field_2d`): per drop the star-shaped
@@ -178,10 +181,13 @@ class TFTMeshDesign:
 
 def drop_design(scene: Scene, k: int, tft_drop: dict[str, Any], B_nd: float, *,
                 margin: float = 0.15,
-                elements_per_wavelength: float = ELEMENTS_PER_WAVELENGTH) -> DropDesign | None:
+                elements_per_wavelength: float = ELEMENTS_PER_WAVELENGTH,
+                N_min: float | None = None) -> DropDesign | None:
     """Drop ``k``'s zone and wrinkle number from its entry of
     ``TensionField2D.to_dict()["drops"]`` (SI); None if TFT predicts no wrinkles there.
-    ``B_nd``: the bending modulus in problem units (B / (Y L^2))."""
+    ``B_nd``: the bending modulus in problem units (B / (Y L^2)). ``N_min``: a second
+    estimate of the wrinkle number (the 1D critical m of a centred drop); N_design is
+    then max(SAFETY N_CM, N_min)."""
     L, Y = scene.length_scale, scene.Y
     zone = tft_drop.get("wrinkled_zone")
     if not zone:
@@ -196,7 +202,7 @@ def drop_design(scene: Scene, k: int, tft_drop: dict[str, Any], B_nd: float, *,
     T_I = float(tft_drop["T_I"]) / Y
     N_dir = np.array([cm_number(B_nd, T_I, dn.radius, a, b) for a, b in zip(lo, hi)])
     N_cm = float(np.median(N_dir))
-    N_design = SAFETY * N_cm
+    N_design = max(SAFETY * N_cm, float(N_min or 0.0))
     grid, lo_g = _filled(th, lo)
     _, hi_g = _filled(th, hi)
     lo_t, hi_t = lo_g * (1.0 - margin), hi_g * (1.0 + margin)
@@ -213,20 +219,47 @@ def drop_design(scene: Scene, k: int, tft_drop: dict[str, Any], B_nd: float, *,
                       (float(np.max(lo)), float(np.min(hi))))
 
 
+def theory_zones(scene: Scene, drops: Any, directions: int = 36) -> dict[str, Any] | None:
+    """The wrinkled zones of the isolated-drop theory (``Reference.drops``: T_I and the
+    circle L_I < r < L_O about each drop, SI) in the shape of
+    ``TensionField2D.to_dict()`` that :func:`design_spec` reads; None if no drop wrinkles.
+    For a centred drop this is the axisymmetric tension-field solution of the paper
+    (the reference of its run), so the full disc gets the same design as a scene whose
+    zones come from the 2D tension field."""
+    L, out, any_zone = scene.length_scale, [], False
+    th = (2.0 * np.pi * (np.arange(directions) + 0.5) / directions).tolist()
+    for d in drops:
+        T_I = (d.theory or {}).get("T_I")
+        if not T_I:
+            return None
+        if d.L_I is None or d.L_O is None:
+            out.append({"T_I": float(T_I), "wrinkled_zone": None})
+            continue
+        any_zone = True
+        out.append({"T_I": float(T_I), "wrinkled_zone": {"per_direction": {
+            "angle": th, "L_I": [d.L_I * L] * directions, "L_O": [d.L_O * L] * directions}}})
+    if not any_zone:
+        return None
+    return {"drops": out, "source": "the isolated-drop tension-field theory "
+                                    "(fvkfem.theory.finite_size.predict)"}
+
+
 def design_spec(scene: Scene, tft: dict[str, Any], *, eps_inv: float | None = None,
                 refinement: float = 1.0,
                 elements_per_wavelength: float = ELEMENTS_PER_WAVELENGTH,
                 layer_elements: float = 1.0, layer_band: float = 1.0,
-                margin: float = 0.15, grading: float = 0.3) -> TFTMeshDesign:
+                margin: float = 0.15, grading: float = 0.3,
+                N_min: float | None = None) -> TFTMeshDesign:
     """The mesh of ``scene`` designed from its 2D tension-field solution ``tft``
-    (``TensionField2D.to_dict()``, SI) at bendability ``eps_inv`` (default: the scene's);
-    module docstring for the rules."""
+    (``TensionField2D.to_dict()``, SI; or :func:`theory_zones`, whose ``source`` the
+    notes name) at bendability ``eps_inv`` (default: the scene's); module docstring for
+    the rules. ``N_min``: see :func:`drop_design`."""
     bend = scene.bendability
     B_nd = scene.D_nd if (eps_inv is None or not bend) else scene.D_at(eps_inv)
     drops = []
     for k, td in enumerate(tft.get("drops") or []):
         d = drop_design(scene, k, td, B_nd, margin=margin,
-                        elements_per_wavelength=elements_per_wavelength)
+                        elements_per_wavelength=elements_per_wavelength, N_min=N_min)
         if d is not None:
             drops.append(d)
     T_I = [float(td["T_I"]) / scene.Y for td in tft.get("drops") or []]
@@ -240,14 +273,16 @@ def design_spec(scene: Scene, tft: dict[str, Any], *, eps_inv: float | None = No
         lbc = math.sqrt(B_nd * scene.Y / scene.bendability_tension) if \
             scene.bendability_tension else ell
         kw.update(h_outer=min(lbc / layer_elements, h_far), outer_band=layer_band * lbc)
-    notes = [f"designed from the 2D tension-field solution: l* = {ell:.4g} R, h_contact "
+    source = tft.get("source", "the 2D tension-field solution")
+    notes = [f"designed from {source}: l* = {ell:.4g} R, h_contact "
              f"= l*/{layer_elements:g} within {layer_band:g} l*"]
     for d in drops:
         notes.append(f"drop {d.index + 1}: wrinkled zone {d.core[0]:.3g}..{d.core[1]:.3g} R "
                      f"(all directions; +-{margin:.0%}), N_CM = {d.N_cm:.3g} "
                      f"({d.N_spread[0]:.3g}..{d.N_spread[1]:.3g} over directions), "
-                     f"N_design = {d.N_design:.3g}, {elements_per_wavelength:g} elements "
-                     "per wavelength")
+                     f"N_design = {d.N_design:.3g}" +
+                     (f" (at least the 1D critical m = {N_min:g})" if N_min else "") +
+                     f", {elements_per_wavelength:g} elements per wavelength")
     spec = MeshSpec(h_far=h_far, h_contact=h_contact,
                     contact_band=float(f"{layer_band * ell:.4g}"),
                     h_wet=min(0.1, h_far), zones=tuple(d.zone for d in drops),

@@ -85,3 +85,68 @@ def test_zone_rejects_bad_coefficients():
         with pytest.raises(InputError, match="odd-length Fourier") as exc:
             Zone(center=(0, 0), h=0.1, r_ref=1.0, **bad)
         assert exc.value.path == "zones"
+
+
+def _quickstart_scene(**edit):
+    """cases/quickstart.yaml on the full disc (``sector: none``), edited."""
+    from pathlib import Path
+
+    from fvkfem.case.loader import parse_case, parse_yaml
+    from fvkfem.case.scene import Scene
+    data = parse_yaml((Path(__file__).resolve().parents[2] / "cases" /
+                       "quickstart.yaml").read_text())
+    data["discretization"]["sector"] = "none"
+    for path, value in edit.items():
+        node = data
+        *head, last = path.split("__")
+        for k in head:
+            node = node[k]
+        node[last] = value
+    return Scene.from_case(parse_case(data))
+
+
+def _plan(scene):
+    from fvkfem.numerics.context import SolverContext
+    from fvkfem.workflow import mesh as wm
+    from fvkfem.workflow.reference import reference_predictions
+    ref = reference_predictions(scene, SolverContext())
+    return ref, wm.plan(scene, ref), wm
+
+
+def test_centred_wrinkled_full_disc_is_designed_from_the_axisymmetric_theory():
+    """The quickstart drop on the full disc: its 1D state is unstable (m_c = 23), so the
+    mesh is designed from the theory's zone (L_I, L_O of fvkfem.theory.finite_size), the
+    design wrinkle number at least m_c, at a fraction of the DOFs of the sizes the
+    sector runs use (measured: 1.29e5 against 5.7e5 Morley DOFs)."""
+    from fvkfem.geometry import estimate
+    scene = _quickstart_scene()
+    ref, mp, wm = _plan(scene)
+    assert ref.critical_m == 23 and mp.sector is None
+    assert mp.design is not None and "isolated-drop tension-field theory" in mp.design["notes"][0]
+    (d,) = mp.design["drops"]
+    assert d["N_design"] == pytest.approx(max(1.1 * d["N_cm"], ref.critical_m))
+    # the zone encloses the theory's L_I..L_O with the design margin, about the centre
+    L = scene.length_scale
+    lo, hi = d["zone_mean_radii"]
+    d0 = ref.drops[0]
+    assert lo == pytest.approx(0.85 * d0.L_I * L, rel=2e-3)
+    assert hi == pytest.approx(1.15 * d0.L_O * L, rel=2e-3)
+    # the resolution check sees the design: N and the zone's core circles
+    (centre, N, r_lo, r_hi, n), = mp.checks
+    assert N == d["N_design"] and (r_lo, r_hi) == pytest.approx((d0.L_I, d0.L_O))
+    spec, _ = wm.mesh_spec(scene, ref)
+    default = estimate(wm.geometry_from_scene(scene, sector_angle_deg=None), spec)
+    designed = estimate(mp.geometry, mp.spec)
+    assert designed.dofs(w="morley") < 0.35 * default.dofs(w="morley")
+
+
+@pytest.mark.parametrize("edit, why", [
+    ({"boundary__outer__pretension": 0.3}, "taut: tau_bar_inf above the onset"),
+    ({"model__stability": False}, "no stability: no critical m"),
+    ({"discretization__sector": "auto"}, "a sector"),
+])
+def test_full_disc_design_only_where_the_disc_will_wrinkle(edit, why):
+    """Without a critical m of the 1D state (taut, or no stability analysis) or on a
+    sector, the sizes stay those of mesh_spec (the calibrated taut-accuracy mesh)."""
+    _, mp, _ = _plan(_quickstart_scene(**edit))
+    assert mp.design is None, why
