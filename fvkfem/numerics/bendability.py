@@ -21,6 +21,10 @@ the bending modulus set by ``D_of_eps`` (the problem parameter ``D``):
   bifurcation is imperfect and Newton can follow the branch that opens continuously onto
   the stable wrinkled state without a negative pivot ever showing (seen: the quickstart
   on a coarse sector from ε⁻¹ = 500 ended "axisymmetric" at the wrinkled state's energy).
+  Such a step is rejected and halved like an unstable one, so this onset too is
+  bracketed to ``onset_resolution`` and the wrinkled branch starts with a short step (a
+  slide accepted over a long step went on with it: the full-disc quickstart slid at
+  ε⁻¹ = 647.6 over 0.19 decades, then jumped to 874 and descended from m = 18 to 22).
 
 Events (``onset`` with the critical m, eigenvalues and bracket; ``wrinkle number
 change`` with both m and energies; ``primary branch lost``) go to ``ctx``'s observers and
@@ -164,6 +168,17 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
         events.append(ev)
         ctx.event(ev)
 
+    def wrinkles_of(xs: np.ndarray) -> tuple[int | None, float | None, bool]:
+        """(m, amplitude, slid): ``slid`` if ``xs``, reached on the primary branch from
+        a primary step, carries wrinkles (relative amplitude above SLIDE[0], grown more
+        than SLIDE[1]-fold since the last primary step; module docstring)."""
+        m_, amp_ = measure(xs)
+        rel = getattr(measure, "last_relative", None)
+        slid = branch == "axisymmetric" and monitor_stability and bool(steps) and \
+            steps[-1].branch == "axisymmetric" and rel is not None and \
+            rel > SLIDE[0] and amp_ > SLIDE[1] * (amp_primary or 0.0)
+        return m_, amp_, bool(slid)
+
     def solve_at(si: float, xg: np.ndarray, step: float = 0.0):
         problem.set_param("D", D_of_eps(10.0**si))
         t0 = time.perf_counter()
@@ -216,6 +231,18 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                        "wrinkle_number": m0,
                        "note": "Newton failed on the primary branch; the energy descent "
                                "reached a stable state, followed from here on"})
+            if m0 is not None and steps and steps[-1].branch == "axisymmetric":
+                # the descent left the primary branch for wrinkles: that is the onset,
+                # bracketed by the last primary step (the loop below rejects such steps
+                # longer than onset_resolution)
+                ctx.log(f"onset of wrinkling between eps^-1 = {steps[-1].eps_inv:.4g} and "
+                        f"{10.0**s:.4g}: the primary branch's Newton failed and the energy "
+                        f"descent reached wrinkles, m = {m0}")
+                add_event({"event": "onset", "eps_inv": 10.0**s, "critical_m": m0,
+                           "bracket_eps_inv": [steps[-1].eps_inv, 10.0**s],
+                           "eigenvalues": [], "n_negative": 0, "double": [],
+                           "detected": f"by the primary branch's Newton failing: the energy "
+                                       f"descent reached a wrinkled state (m = {m0})"})
             branch = "wrinkled"
         stable = None
         if res.inertia is not None:
@@ -240,11 +267,9 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
             branch, method, stable = "wrinkled", "branch-switch", True
             res = r2
             x_prev = None
-        m, amp = measure(x)
+        m, amp, slid = wrinkles_of(x)
         rel = getattr(measure, "last_relative", None)
-        if branch == "axisymmetric" and monitor_stability and steps and \
-                steps[-1].branch == "axisymmetric" and rel is not None and rel > SLIDE[0] \
-                and amp > SLIDE[1] * (amp_primary or 0.0):
+        if slid:
             # no negative pivot was seen, yet the state carries wrinkles: the path passed
             # an imperfect bifurcation (a mesh without the scene's symmetry seeds the
             # critical mode) and Newton followed the branch that opens continuously onto
@@ -297,7 +322,11 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 if branch == "axisymmetric" and monitor_stability and \
                         abs(h) > onset_resolution and (method == "energy-descent" or
                                                        is_unstable(problem, res.x,
-                                                                   res.inertia, ctx)):
+                                                                   res.inertia, ctx) or
+                                                       wrinkles_of(res.x)[2]):
+                    # past the onset, seen by the inertia or (a slide) by the wrinkles'
+                    # amplitude: either way the onset is bracketed to onset_resolution,
+                    # and the wrinkled branch starts with a step no longer than that
                     h *= control.cut
                     ctx.log(f"eps^-1 = {10.0**s_try:.4g} is past the onset; stepping back "
                             f"to bracket it (step {abs(h):.3g} decades)")
