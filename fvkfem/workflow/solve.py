@@ -161,15 +161,18 @@ def _path_measure(P: FvKProblem, scene: Scene, ref: Reference):
     return wrinkle_measure(P, scene.drop_center(0), np.linspace(r_lo, r_hi, 40))
 
 
-def _last_unwrinkled(ckpt: Checkpoints) -> tuple[float, np.ndarray] | None:
-    """(ε⁻¹, x) of the path's last checkpointed unwrinkled step (just below the onset), or
-    None (no such step, or its file is damaged)."""
+def _last_unwrinkled(ckpt: Checkpoints, n: int = 2) -> list[tuple[float, np.ndarray]]:
+    """(ε⁻¹, x) of the path's last ``n`` checkpointed unwrinkled steps, the last first
+    (just below the onset); a damaged file is skipped; empty if there is none."""
+    out = []
     for i in range(len(ckpt.steps) - 1, -1, -1):
         if ckpt.steps[i].get("branch") == "axisymmetric":
             x = ckpt.state_at(i)
             if x is not None:          # a damaged file: the unwrinkled step before it
-                return float(ckpt.steps[i]["eps_inv"]), x
-    return None
+                out.append((float(ckpt.steps[i]["eps_inv"]), x))
+                if len(out) == n:
+                    break
+    return out
 
 
 class _BranchProgress(Observer):
@@ -192,7 +195,7 @@ class _BranchProgress(Observer):
 def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
                 ctx: SolverContext, rec: RunRecord, eps_end: float, *,
                 eps_stable: float | None = None,
-                unwrinkled: tuple[float, np.ndarray] | None = None) -> dict:
+                unwrinkled: list[tuple[float, np.ndarray]] | None = None) -> dict:
     """The wrinkling energy gain at the end of a path: E(wrinkled) − E(axisymmetric).
 
     The axisymmetric (unwrinkled) state at ε⁻¹ = ``eps_end`` is solved on the same mesh,
@@ -203,9 +206,10 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     from ``eps_stable`` (the path's stable start) in the bending modulus D to
     D(``eps_end``), Newton at each step (:func:`~fvkfem.numerics.continuation.
     natural_parameter`, on a context of its own so the path's checkpoints stay the
-    path's; its steps and iterations are logged). It starts from ``unwrinkled`` = (ε⁻¹,
-    x), the path's last unwrinkled state (just below the onset), when the path has one,
-    in log steps of D, a twelfth of the span first (the full span, tried first, costs a
+    path's; its steps and iterations are logged). It starts from ``unwrinkled`` = [(ε⁻¹,
+    x), ...], the path's last unwrinkled states (just below the onset, the last first:
+    a march that ends on wrinkles or fails is tried once more from the one before), when
+    the path has them, in log steps of D, a twelfth of the span first (the full span, tried first, costs a
     failed Newton of ~2 min at 2e5 DOFs), with the residual line search (the branch is a
     saddle there). A scene without axisymmetric theory goes
     straight to that march when the path has such a state: its unwrinkled state is the
@@ -219,11 +223,10 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
         axisym = lambda: ref.solutions.at("bending_modulus", scene.B_at(eps_end))  # noqa: E731
     e_w = float(P.energy(x))
     # (the path's first step is at 10**log10(start), which can fall an ulp below start)
-    if unwrinkled is not None and not (eps_stable is not None and
-                                       eps_stable * (1 - 1e-9) <= unwrinkled[0] < eps_end):
-        unwrinkled = None
+    unwrinkled = [u for u in (unwrinkled or []) if eps_stable is not None and
+                  eps_stable * (1 - 1e-9) <= u[0] < eps_end]
     why = None
-    if scene.is_axisymmetric or unwrinkled is None:
+    if scene.is_axisymmetric or not unwrinkled:
         try:
             res = equilibrium(P, _start(P, scene, rec, axisym), ctx)
             x_ax, iterations = res.x, res.iterations
@@ -238,47 +241,73 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
         # finds far past the onset (seen: stalled at |R| ~ 1e-5 after 114 s at 2e5 DOFs)
         why = "no axisymmetric theory gives a start for Newton"
     if why is not None:
-        eps_from = unwrinkled[0] if unwrinkled is not None else eps_stable
-        rec.log(f"energy gain: {why}; following the unwrinkled branch from eps^-1 = "
-                f"{eps_from:.4g} " + ("(the path's last unwrinkled step) " if unwrinkled
-                                      is not None else "") + "in the bending modulus")
-        D_from, D_end = scene.D_at(eps_from), scene.D_at(eps_end)
-        own = SolverContext(ctx.backend, log=rec.log, observers=[
-            _BranchProgress(rec.log, lambda D: eps_from * D_from / D)])   # D ∝ ε (fixed Y)
-        try:
-            P.set_param("D", D_from)
-            if unwrinkled is not None:
-                x0 = unwrinkled[1]
-            else:
-                x0 = equilibrium(P, _start(P, scene, rec, lambda: ref.solutions.at(
-                    "bending_modulus", scene.B_at(eps_from))), own).x
-            # log steps in D (it spans a factor eps_end/eps_from), a twelfth of the span
-            # first, growing by 1.5; the residual line search: past the onset this branch
-            # is a saddle, and the energy's would lead Newton off it towards wrinkles
-            path = natural_parameter(P, x0, own, param="D", start=D_from, target=D_end,
-                                     log_spacing=True,
-                                     first_step=math.log(D_end / D_from) / 12.0, grow=1.5,
-                                     max_steps=60, max_iter=12, line_search="residual")
-        except ConvergenceError as exc2:
-            return _no_energy_gain(P, scene, rec, eps_end, e_w, exc2)
-        # on a mesh without the scene's symmetry the branch followed from below the onset
-        # can open onto the wrinkled state (as the path itself can): refuse an end state
-        # whose wrinkle amplitude grew past the slide threshold of the path
-        measure = _path_measure(P, scene, ref)
-        measure(x0)
-        rel0 = measure.last_relative or 0.0
-        measure(path.x)
-        rel1 = measure.last_relative or 0.0
-        if rel1 > SLIDE[0] and rel1 > SLIDE[1] * rel0:
-            return _no_energy_gain(P, scene, rec, eps_end, e_w, ConvergenceError(
-                f"the march ended on a wrinkled state (wrinkle amplitude {rel1:.2e} of the "
-                f"mean deflection, {rel0:.2e} at its start)"))
-        x_ax, iterations = path.x, int(sum(s["iterations"] for s in path.steps))
+        # from the path's last unwrinkled step; if that march ends on wrinkles (or fails),
+        # once more from the unwrinkled step before it, further below the onset (on a mesh
+        # without the scene's symmetry the branch from just below an imperfect onset opens
+        # onto the wrinkled state: seen on the coarse quickstart sector once its onset was
+        # bracketed to 0.02 decades, 683.6 -> 709.7; from 666.8 the march reached the
+        # state Newton reaches)
+        starts = list(unwrinkled) if unwrinkled else [None]
+        for k, start in enumerate(starts):
+            reached = _march_unwrinkled(P, scene, ref, ctx, rec, eps_end,
+                                        start[0] if start is not None else eps_stable,
+                                        start[1] if start is not None else None,
+                                        why if k == 0 else "the march from the later step "
+                                        "did not reach it")
+            if not isinstance(reached, Exception):
+                break
+        if isinstance(reached, Exception):
+            return _no_energy_gain(P, scene, rec, eps_end, e_w, reached)
+        x_ax, iterations = reached
     e_ax = float(P.energy(x_ax))
     rec.log(f"energy gain of wrinkling at eps^-1 = {eps_end:.4g}: "
             f"{e_w - e_ax:.6e} ({(e_w - e_ax) / abs(e_ax):+.3e} relative)")
     return {"event": "energy gain", "eps_inv": float(eps_end), "energy_axisymmetric": e_ax,
             "energy_wrinkled": e_w, "axisymmetric_newton_iterations": iterations}
+
+
+def _march_unwrinkled(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,
+                      rec: RunRecord, eps_end: float, eps_from: float,
+                      x_from: np.ndarray | None, why: str
+                      ) -> tuple[np.ndarray, int] | ConvergenceError:
+    """(x, Newton iterations) of the unwrinkled state at ``eps_end``, followed in D from
+    (``eps_from``, ``x_from``; None: solved there from the 1D start), or the error that
+    stopped it (see :func:`energy_gain`)."""
+    rec.log(f"energy gain: {why}; following the unwrinkled branch from eps^-1 = "
+            f"{eps_from:.4g} " + ("(an unwrinkled step of the path) " if x_from is not None
+                                  else "") + "in the bending modulus")
+    D_from, D_end = scene.D_at(eps_from), scene.D_at(eps_end)
+    own = SolverContext(ctx.backend, log=rec.log, observers=[
+        _BranchProgress(rec.log, lambda D: eps_from * D_from / D)])   # D ∝ ε (fixed Y)
+    try:
+        P.set_param("D", D_from)
+        if x_from is not None:
+            x0 = x_from
+        else:
+            x0 = equilibrium(P, _start(P, scene, rec, lambda: ref.solutions.at(
+                "bending_modulus", scene.B_at(eps_from))), own).x
+        # log steps in D (it spans a factor eps_end/eps_from), a twelfth of the span
+        # first, growing by 1.5; the residual line search: past the onset this branch
+        # is a saddle, and the energy's would lead Newton off it towards wrinkles
+        path = natural_parameter(P, x0, own, param="D", start=D_from, target=D_end,
+                                 log_spacing=True,
+                                 first_step=math.log(D_end / D_from) / 12.0, grow=1.5,
+                                 max_steps=60, max_iter=12, line_search="residual")
+    except ConvergenceError as exc:
+        return exc
+    # on a mesh without the scene's symmetry the branch followed from below the onset
+    # can open onto the wrinkled state (as the path itself can): refuse an end state
+    # whose wrinkle amplitude grew past the slide threshold of the path
+    measure = _path_measure(P, scene, ref)
+    measure(x0)
+    rel0 = measure.last_relative or 0.0
+    measure(path.x)
+    rel1 = measure.last_relative or 0.0
+    if rel1 > SLIDE[0] and rel1 > SLIDE[1] * rel0:
+        return ConvergenceError(f"the march ended on a wrinkled state (wrinkle amplitude "
+                                f"{rel1:.2e} of the mean deflection, {rel0:.2e} at its "
+                                "start)")
+    return path.x, int(sum(st["iterations"] for st in path.steps))
 
 
 def _no_energy_gain(P: FvKProblem, scene: Scene, rec: RunRecord, eps_end: float, e_w: float,

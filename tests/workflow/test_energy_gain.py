@@ -30,11 +30,12 @@ def _run(make, tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> di
     """The quickstart at refinement 0.4 from eps^-1 = 500 (``make``: the coarse_quickstart
     fixture); ``fail``: what is made to fail
     inside the end-of-path energy gain (1: the direct Newton; 2: also the fallback's
-    march along the unwrinkled branch; 3: the march ends on the wrinkled state)."""
+    march along the unwrinkled branch; 3: the march ends on the wrinkled state; 4: the
+    direct Newton, and the first march ends on the wrinkled state)."""
     if fail:
         real_eq, real_gain = solve.equilibrium, solve.energy_gain
         real_march = solve.natural_parameter
-        inside = {"gain": False}
+        inside = {"gain": False, "marches": 0}
 
         def eq(*a, **k):
             if inside["gain"]:
@@ -43,10 +44,12 @@ def _run(make, tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> di
             return real_eq(*a, **k)
 
         def march(*a, **k):
-            if fail == 3:      # a march that "arrives" at the wrinkled state itself
+            inside["marches"] += 1
+            if fail == 3 or (fail == 4 and inside["marches"] == 1):
+                # a march that "arrives" at the wrinkled state itself
                 return NaturalPathResult(inside["x"].copy(), [{"D": k["target"],
                                                                "iterations": 0}])
-            if fail >= 2:
+            if fail == 2:
                 raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
             return real_march(*a, **k)
 
@@ -85,9 +88,24 @@ def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeyp
     # back from its checkpoint, not at the path's start, and reports its steps
     last = max(st["eps_inv"] for st in s["path"] if st["branch"] == "axisymmetric")
     assert last > 1.2 * START
-    assert f"following the unwrinkled branch from eps^-1 = {last:.4g} (the path's last " \
-           "unwrinkled step)" in log
+    assert f"following the unwrinkled branch from eps^-1 = {last:.4g} (an unwrinkled " \
+           "step of the path)" in log
     assert "energy gain: unwrinkled branch at eps^-1 = " in log
+
+
+def test_a_march_that_ends_wrinkled_is_tried_again_from_the_step_before(
+        direct, tmp_path, monkeypatch, coarse_quickstart):
+    """The march from the last unwrinkled step, just below an imperfect onset, can open
+    onto the wrinkled state (seen on this scene once its onset was bracketed to 0.02
+    decades: from 683.6; from 666.8 it reached the state Newton reaches): then it is
+    tried once more from the unwrinkled step before, and that one's state is the gain's."""
+    s = _run(coarse_quickstart, tmp_path, "retry", monkeypatch, fail=4)
+    g, g0 = _gain(s), _gain(direct)
+    assert g["energy_axisymmetric"] == pytest.approx(g0["energy_axisymmetric"], rel=1e-9)
+    prims = sorted(st["eps_inv"] for st in s["path"] if st["branch"] == "axisymmetric")
+    log = (tmp_path / "retry" / "run.log").read_text()
+    assert f"did not reach it; following the unwrinkled branch from eps^-1 = " \
+           f"{prims[-2]:.4g} (an unwrinkled step of the path)" in log
 
 
 def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monkeypatch,
