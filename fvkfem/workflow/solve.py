@@ -266,6 +266,11 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
             "energy_wrinkled": e_w, "axisymmetric_newton_iterations": iterations}
 
 
+#: the shortest step of the energy gain's march along the unwrinkled branch, as a
+#: fraction of its span in ln D (see _march_unwrinkled)
+MARCH_MIN_STEP = 1e-2
+
+
 def _march_unwrinkled(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,
                       rec: RunRecord, eps_end: float, eps_from: float,
                       x_from: np.ndarray | None, why: str
@@ -288,10 +293,14 @@ def _march_unwrinkled(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCo
                 "bending_modulus", scene.B_at(eps_from))), own).x
         # log steps in D (it spans a factor eps_end/eps_from), a twelfth of the span
         # first, growing by 1.5; the residual line search: past the onset this branch
-        # is a saddle, and the energy's would lead Newton off it towards wrinkles
+        # is a saddle, and the energy's would lead Newton off it towards wrinkles. It
+        # stops when a step would fall below MARCH_MIN_STEP of the span: there the
+        # unwrinkled branch itself turns or bifurcates (seen: two drops 8 R apart on a
+        # 16 R sheet, steps of 0.1 % at eps^-1 = 135.7 for 45 min, 300 s each)
         path = natural_parameter(P, x0, own, param="D", start=D_from, target=D_end,
                                  log_spacing=True,
                                  first_step=math.log(D_end / D_from) / 12.0, grow=1.5,
+                                 min_step=MARCH_MIN_STEP,
                                  max_steps=60, max_iter=12, line_search="residual")
     except ConvergenceError as exc:
         return exc
