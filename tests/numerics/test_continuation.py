@@ -157,3 +157,33 @@ def test_bendability_path_analyses_the_pattern_once(backend):
     assert ctx.stats["factorizations"] >= len(steps)
     assert ctx.stats["symbolic"] == 1
     assert np.max(np.abs(x - exact(p.x, 3.0))) < 5e-5
+
+
+def test_natural_parameter_stops_at_a_fold_once_its_step_is_below_min_step():
+    """Past Bratu's fold (λ_c = 3.5138) there is no solution: the march halves its step
+    until it falls below ``min_step`` of the span, then raises with the value reached,
+    just below the fold. A larger ``min_step`` (the energy gain's march along the
+    unwrinkled branch uses 1e-2, fvkfem.workflow.solve.MARCH_MIN_STEP) stops it after
+    fewer failed Newtons and no further from the fold than one such step."""
+    from fvkfem.errors import ConvergenceError
+    from fvkfem.workflow.solve import MARCH_MIN_STEP
+    lam_c, tried = 3.513830719, {}
+    for min_step in (1e-6, MARCH_MIN_STEP):
+        p = Bratu(200)
+        p.set_param("lam", 0.5)
+        calls = []
+
+        class Count(Observer):
+            def on_iteration(self, *a):
+                calls.append(a)
+
+        with pytest.raises(ConvergenceError, match="stalled") as info:
+            natural_parameter(p, exact(p.x, 0.5), SolverContext(observers=[Count()]),
+                              param="lam", target=5.0, first_step=0.5, grow=1.5,
+                              log_spacing=True, min_step=min_step, max_iter=12,
+                              line_search="residual")
+        reached = info.value.details["reached"]
+        span = np.log(5.0 / 0.5)
+        assert reached < lam_c and np.log(lam_c / reached) <= 2 * min_step * span + 1e-3
+        tried[min_step] = len(calls)
+    assert tried[MARCH_MIN_STEP] < tried[1e-6]
