@@ -209,9 +209,10 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     path's; its steps and iterations are logged). It starts from ``unwrinkled`` = [(ε⁻¹,
     x), ...], the path's last unwrinkled states (just below the onset, the last first:
     a march that ends on wrinkles or fails is tried once more from the one before), when
-    the path has them, in log steps of D, a twelfth of the span first (the full span, tried first, costs a
-    failed Newton of ~2 min at 2e5 DOFs), with the residual line search (the branch is a
-    saddle there). A scene without axisymmetric theory goes
+    the path has them, in log steps of D, a twelfth of the span first (the full span,
+    tried first, costs a failed Newton of ~2 min at 2e5 DOFs), with the residual line
+    search (the branch is a saddle there), and stops once its step falls below
+    :data:`MARCH_MIN_STEP` of the span. A scene without axisymmetric theory goes
     straight to that march when the path has such a state: its unwrinkled state is the
     path's primary branch continued. If that fails too, the event has
     ``energy_axisymmetric`` None and says why (a diagnostic too): the wrinkled state and
