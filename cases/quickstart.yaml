@@ -24,8 +24,8 @@
 # bracketed to 0.02 decades, the branch is switched along the critical mode, and the
 # wrinkled branch is followed to the physical value.
 # sector: auto runs one wavelength of the critical mode of the axisymmetric state (1D
-# Fourier stability: m_c = 23 here) on a cyclic sector, ~25k DOFs instead of ~6e5 for the
-# full disc; the wrinkle number is then fixed to m_c (the summary says so). Measured
+# Fourier stability: m_c = 23 here) on a cyclic sector, ~25k DOFs instead of 1.3e5 for the
+# full disc (sector: none, meshed in the wrinkled zone only; validation/benchmarks/full_disc.md); the wrinkle number is then fixed to m_c (the summary says so). Measured
 # (fvkfem bench --pipeline cases/quickstart.yaml, validation/benchmarks/pipeline_quickstart.md):
 # N = 23, amplitude extent L_I = 0.917 mm .. L_O = 1.846 mm, stress extent (Lame fit)
 # L_O = 1.618 mm (TFT: 0.905, 1.771 mm).

@@ -151,6 +151,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
     events: list[dict] = []
     x_prev, s_prev = None, None
     amp_primary = None          # wrinkle amplitude of the last primary-branch step
+    slide_seen = False          # a step was rejected as slid since the last primary step
     if resume is not None:  # continue a checkpointed path: x0 is converged at resume.s
         s, h, branch = resume.s, resume.h, resume.branch
         x_prev, s_prev = resume.x_prev, resume.s_prev
@@ -171,12 +172,14 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
     def wrinkles_of(xs: np.ndarray) -> tuple[int | None, float | None, bool]:
         """(m, amplitude, slid): ``slid`` if ``xs``, reached on the primary branch from
         a primary step, carries wrinkles (relative amplitude above SLIDE[0], grown more
-        than SLIDE[1]-fold since the last primary step; module docstring)."""
+        than SLIDE[1]-fold since the last primary step; module docstring). Once a step
+        was rejected as slid, the shorter tries need only the first (a smooth ramp of
+        the amplitude grows less than SLIDE[1]-fold over a short step)."""
         m_, amp_ = measure(xs)
         rel = getattr(measure, "last_relative", None)
         slid = branch == "axisymmetric" and monitor_stability and bool(steps) and \
             steps[-1].branch == "axisymmetric" and rel is not None and \
-            rel > SLIDE[0] and amp_ > SLIDE[1] * (amp_primary or 0.0)
+            rel > SLIDE[0] and (slide_seen or amp_ > SLIDE[1] * (amp_primary or 0.0))
         return m_, amp_, bool(slid)
 
     def solve_at(si: float, xg: np.ndarray, step: float = 0.0):
@@ -231,7 +234,8 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                        "wrinkle_number": m0,
                        "note": "Newton failed on the primary branch; the energy descent "
                                "reached a stable state, followed from here on"})
-            if m0 is not None and steps and steps[-1].branch == "axisymmetric":
+            if monitor_stability and m0 is not None and steps and \
+                    steps[-1].branch == "axisymmetric":
                 # the descent left the primary branch for wrinkles: that is the onset,
                 # bracketed by the last primary step (the loop below rejects such steps
                 # longer than onset_resolution)
@@ -243,6 +247,7 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                            "eigenvalues": [], "n_negative": 0, "double": [],
                            "detected": f"by the primary branch's Newton failing: the energy "
                                        f"descent reached a wrinkled state (m = {m0})"})
+                x_prev = None    # no secant across the jump onto the wrinkled branch
             branch = "wrinkled"
         stable = None
         if res.inertia is not None:
@@ -287,8 +292,10 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                     f"{10.0**s:.4g}, seen {ev['detected']}")
             add_event(ev)
             branch = "wrinkled"
+            x_prev = None        # no secant across the jump onto the wrinkled branch
         if branch == "axisymmetric":
             amp_primary = amp
+            slide_seen = False
         if branch == "wrinkled" and steps and steps[-1].branch == "wrinkled" and \
                 m != steps[-1].wrinkle_number:
             add_event({"event": "wrinkle number change", "eps_inv": 10.0**s,
@@ -319,14 +326,18 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 xg = x
             try:
                 res, method, dt = solve_at(s_try, xg, h)
+                past = False
                 if branch == "axisymmetric" and monitor_stability and \
-                        abs(h) > onset_resolution and (method == "energy-descent" or
-                                                       is_unstable(problem, res.x,
-                                                                   res.inertia, ctx) or
-                                                       wrinkles_of(res.x)[2]):
+                        abs(h) > onset_resolution:
                     # past the onset, seen by the inertia or (a slide) by the wrinkles'
                     # amplitude: either way the onset is bracketed to onset_resolution,
                     # and the wrinkled branch starts with a step no longer than that
+                    if method == "energy-descent" or is_unstable(problem, res.x,
+                                                                 res.inertia, ctx):
+                        past = True
+                    elif wrinkles_of(res.x)[2]:
+                        past = slide_seen = True
+                if past:
                     h *= control.cut
                     ctx.log(f"eps^-1 = {10.0**s_try:.4g} is past the onset; stepping back "
                             f"to bracket it (step {abs(h):.3g} decades)")

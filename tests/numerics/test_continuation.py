@@ -164,7 +164,7 @@ def test_natural_parameter_stops_at_a_fold_once_its_step_is_below_min_step():
     until it falls below ``min_step`` of the span, then raises with the value reached,
     just below the fold. A larger ``min_step`` (the energy gain's march along the
     unwrinkled branch uses 1e-2, fvkfem.workflow.solve.MARCH_MIN_STEP) stops it after
-    fewer failed Newtons and no further from the fold than one such step."""
+    fewer Newton iterations and no further from the fold than one such step."""
     from fvkfem.errors import ConvergenceError
     from fvkfem.workflow.solve import MARCH_MIN_STEP
     lam_c, tried = 3.513830719, {}
@@ -187,3 +187,39 @@ def test_natural_parameter_stops_at_a_fold_once_its_step_is_below_min_step():
         assert reached < lam_c and np.log(lam_c / reached) <= 2 * min_step * span + 1e-3
         tried[min_step] = len(calls)
     assert tried[MARCH_MIN_STEP] < tried[1e-6]
+
+
+def test_a_slide_is_bracketed_and_seen_by_a_smooth_amplitude_ramp():
+    """A path that slides onto wrinkles without a negative pivot (an imperfect onset):
+    Bratu in D is stable all along, and the measure reports a wrinkle amplitude that
+    ramps smoothly, rel = 1e-4 (ε⁻¹/100)^20 above ε⁻¹ = 100 (it crosses SLIDE[0] = 1e-3
+    at 112.2 and grows less than SLIDE[1] = 3-fold over a step of 0.02 decades). The
+    long step past it is rejected and halved, the onset is reported as seen by the
+    amplitude, and its bracket is at most onset_resolution wide with the first wrinkled
+    try (rel > SLIDE[0]) as its upper end — not a later step after a wrinkled state was
+    accepted as primary (what the 3-fold rule alone gave on this ramp)."""
+    from fvkfem.numerics.bendability import SLIDE, bendability_path
+    p = BratuInD(100)
+    lo, hi = 0.3, 3.0
+    D_of_eps = lambda e: lo + (hi - lo) * (np.log10(e) - 1.0) / 2.0      # noqa: E731
+
+    def eps_of(D):
+        return 10.0 ** (1.0 + 2.0 * (D - lo) / (hi - lo))
+
+    def measure(x):
+        e = eps_of(p.lam)
+        measure.last_relative = 1e-4 * max(e / 100.0, 1.0) ** 20
+        return 7, measure.last_relative
+
+    measure.last_relative = None
+    x, steps, events = bendability_path(p, np.zeros(p.n), 10.0, 1e3, D_of_eps,
+                                        SolverContext(), measure=measure,
+                                        monitor_stability=True, first_step=0.25)
+    (on,) = [e for e in events if e["event"] == "onset"]
+    assert "wrinkle amplitude" in on["detected"] and on["critical_m"] == 7
+    a, b = on["bracket_eps_inv"]
+    assert np.log10(b / a) <= 0.02 * (1 + 1e-9)
+    rel = lambda e: 1e-4 * max(e / 100.0, 1.0) ** 20      # noqa: E731
+    assert rel(a) <= SLIDE[0] < rel(b)
+    assert steps[-1].eps_inv == pytest.approx(1e3) and steps[-1].branch == "wrinkled"
+    assert all(s.branch == "axisymmetric" for s in steps if s.eps_inv <= a * (1 + 1e-12))

@@ -148,5 +148,7 @@ def test_centred_wrinkled_full_disc_is_designed_from_the_axisymmetric_theory():
 def test_full_disc_design_only_where_the_disc_will_wrinkle(edit, why):
     """Without a critical m of the 1D state (taut, or no stability analysis) or on a
     sector, the sizes stay those of mesh_spec (the calibrated taut-accuracy mesh)."""
-    _, mp, _ = _plan(_quickstart_scene(**edit))
+    ref, mp, _ = _plan(_quickstart_scene(**edit))
     assert mp.design is None, why
+    if not any("sector" in k for k in edit):
+        assert ref.critical_m is None, why      # the rule's reason: no critical m
