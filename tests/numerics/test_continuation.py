@@ -206,9 +206,11 @@ def test_a_slide_is_bracketed_and_seen_by_a_smooth_amplitude_ramp():
     def eps_of(D):
         return 10.0 ** (1.0 + 2.0 * (D - lo) / (hi - lo))
 
+    def rel(e):
+        return 1e-4 * max(e / 100.0, 1.0) ** 20
+
     def measure(x):
-        e = eps_of(p.lam)
-        measure.last_relative = 1e-4 * max(e / 100.0, 1.0) ** 20
+        measure.last_relative = rel(eps_of(p.lam))
         return 7, measure.last_relative
 
     measure.last_relative = None
@@ -219,7 +221,6 @@ def test_a_slide_is_bracketed_and_seen_by_a_smooth_amplitude_ramp():
     assert "wrinkle amplitude" in on["detected"] and on["critical_m"] == 7
     a, b = on["bracket_eps_inv"]
     assert np.log10(b / a) <= 0.02 * (1 + 1e-9)
-    rel = lambda e: 1e-4 * max(e / 100.0, 1.0) ** 20      # noqa: E731
     assert rel(a) <= SLIDE[0] < rel(b)
     assert steps[-1].eps_inv == pytest.approx(1e3) and steps[-1].branch == "wrinkled"
     assert all(s.branch == "axisymmetric" for s in steps if s.eps_inv <= a * (1 + 1e-12))
