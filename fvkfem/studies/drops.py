@@ -19,8 +19,9 @@ off the centre of a clamped sheet, nearer its edge, and two drops relaxing one s
 pretension: ~3 % in L_O at d = 12 R on R_out = 16 R).
 
 :func:`tension_field_interaction` returns an :class:`InteractionTable`; its picture is
-:func:`interaction_picture`. FvK full-sheet runs for the wrinkle
-number N against d are not here yet.
+:func:`interaction_picture`. The FvK full-sheet runs for the wrinkle number N
+against d are the validation case ``drops_interaction``
+(:mod:`fvkfem.validation.checks_interaction`).
 """
 
 from __future__ import annotations
@@ -54,21 +55,21 @@ SEPARATIONS = (2.5, 3.0, 4.0, 6.0, 8.0, 12.0)
 
 
 def scene_at(separation: float | None, base: dict[str, Any] = BASE, *,
-             alone: bool = False) -> Scene:
-    """The scene with two drops at centres (±d/2, 0), d = ``separation`` x R; with
-    ``alone`` only the one at (d/2, 0); one centred drop for ``separation`` None."""
+             alone: bool = False, drop: dict[str, Any] = DROP) -> Scene:
+    """The scene with two drops ``drop`` at centres (±d/2, 0), d = ``separation`` x R;
+    with ``alone`` only the one at (d/2, 0); one centred drop for ``separation`` None."""
     data = copy.deepcopy(base)
-    R = DROP["radius"]
+    R = float(drop["radius"])
     if separation is None:
-        data["drops"] = [dict(DROP, center=[0.0, 0.0])]
+        data["drops"] = [dict(drop, center=[0.0, 0.0])]
     elif alone:
-        data["drops"] = [dict(DROP, center=[0.5 * separation * R, 0.0])]
+        data["drops"] = [dict(drop, center=[0.5 * separation * R, 0.0])]
     else:
         if not separation > 2.0:
             raise ValueError(f"separation d/R = {separation!r}: the contact lines overlap "
                              "(need d/R > 2)")
         h = 0.5 * separation * R
-        data["drops"] = [dict(DROP, center=[-h, 0.0]), dict(DROP, center=[h, 0.0])]
+        data["drops"] = [dict(drop, center=[-h, 0.0]), dict(drop, center=[h, 0.0])]
     return Scene.from_case(parse_case(data, source=f"two drops d/R = {separation}"))
 
 
@@ -151,10 +152,12 @@ def background_rise(scene: Scene) -> float:
 
 def tension_field_interaction(separations: Sequence[float] = SEPARATIONS, *,
                               refinement: float = 0.5, base: dict[str, Any] = BASE,
+                              drop: dict[str, Any] = DROP,
                               ctx: SolverContext | None = None) -> InteractionTable:
-    """T_I, T_O, L_I, L_O of two equal drops against d / R (module docstring)."""
+    """T_I, T_O, L_I, L_O of two equal drops ``drop`` on the sheet of ``base`` against
+    d / R (module docstring)."""
     ctx = ctx or SolverContext()
-    one = scene_at(None, base)
+    one = scene_at(None, base, drop=drop)
     tf1 = solve_tension_field_2d(one, refinement=refinement, ctx=ctx, sensitivity=False,
                                  keep_fields=False)
     single = _per_drop(tf1)[0]
@@ -163,19 +166,20 @@ def tension_field_interaction(separations: Sequence[float] = SEPARATIONS, *,
     outer["pretension"] = float(outer["pretension"]) + background_rise(one)
     rows = []
     for s in separations:
-        tf = solve_tension_field_2d(scene_at(s, base), refinement=refinement, ctx=ctx,
-                                    sensitivity=False, keep_fields=False)
+        tf = solve_tension_field_2d(scene_at(s, base, drop=drop), refinement=refinement,
+                                    ctx=ctx, sensitivity=False, keep_fields=False)
         a, b = _per_drop(tf)
         mean = {k: (None if a[k] is None or b[k] is None else 0.5 * (a[k] + b[k]))
                 for k in a}
-        solo = solve_tension_field_2d(scene_at(s, base, alone=True), refinement=refinement,
+        solo = solve_tension_field_2d(scene_at(s, base, alone=True, drop=drop),
+                                      refinement=refinement,
                                       ctx=ctx, sensitivity=False, keep_fields=False)
         rows.append(InteractionRow(float(s), mean["T_I"], mean["T_O"], mean["L_I"],
                                    mean["L_O"], max(_rel(a[k], b[k]) for k in
                                                     ("T_I", "L_I", "L_O")), tf.dofs,
                                    alone=_per_drop(solo)[0],
                                    alone_loaded=_per_drop(solve_tension_field_2d(
-                                       scene_at(s, loaded, alone=True),
+                                       scene_at(s, loaded, alone=True, drop=drop),
                                        refinement=refinement, ctx=ctx, sensitivity=False,
                                        keep_fields=False))[0]))
     return InteractionTable(rows, single, single_drop_theory(one), refinement,

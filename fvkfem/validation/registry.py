@@ -41,6 +41,7 @@ REGISTERED: tuple[str, ...] = (
     "tft_lame_annulus",
     "tft_convergence",
     "drops_two_tft",
+    "drops_interaction",
 )
 
 VALIDATION_DIR = Path(__file__).resolve().parents[2] / "validation"

@@ -1,5 +1,7 @@
 """Issue 17 item 3 with full FvK: two equal drops against their separation, and one drop
-alone at the place of the second, on the scene of the validation case ``drops_two_tft``.
+alone at the place of the second, on the scene of the validation case
+``drops_interaction`` (``drops_two_tft``'s on a larger sheet), outside the validation
+runner: other sheets, bendabilities and separations.
 
 Write the case files (pair at d = 4, 8 R and the lone drop at (d/2, 0); the sheet
 radius and the bendability as given):
@@ -16,7 +18,6 @@ tension field, the amplitude extents, the onset and the wrinkle-number changes):
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 from pathlib import Path
 
@@ -24,22 +25,17 @@ import yaml
 
 
 def write_cases(out: Path, R_out: float, eps_inv: float, separations: list[float]) -> None:
-    from fvkfem.validation import checks_drops as cd
+    """The validation case ``drops_interaction``'s runs (its scene, R_out and ε⁻¹ as
+    given), named with the sheet and the bendability."""
+    from fvkfem.validation.checks_interaction import separation_cases
     from fvkfem.validation.registry import load_case
     out.mkdir(parents=True, exist_ok=True)
-    prm = copy.deepcopy(load_case("drops_two_tft").params["scene"])
-    prm["R_out"] = R_out
-    R = float(prm["drop_radius"])
-    tag = f"{R_out / R:g}R_e{eps_inv:g}"
-    for d in separations:
-        prm["separation"] = d * R
-        pair = cd.two_drop_case(prm, eps_inv, refinement=1.0, name=f"pair_d{d:g}_{tag}")
-        alone = copy.deepcopy(pair)
-        alone["drops"] = alone["drops"][1:]
-        alone["name"] = f"alone_x{d / 2:g}_{tag}"
-        for case in (pair, alone):
-            (out / f"{case['name']}.yaml").write_text(yaml.safe_dump(case, sort_keys=False))
-            print(out / f"{case['name']}.yaml")
+    prm = dict(load_case("drops_interaction").params["scene"], R_out=R_out)
+    tag = f"{R_out / float(prm['drop_radius']):g}R_e{eps_inv:g}"
+    for name, case in separation_cases(prm, eps_inv, separations, refinement=1.0).items():
+        case["name"] = f"{name}_{tag}"
+        (out / f"{case['name']}.yaml").write_text(yaml.safe_dump(case, sort_keys=False))
+        print(out / f"{case['name']}.yaml")
 
 
 def table(summaries: list[str]) -> None:
