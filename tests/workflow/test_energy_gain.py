@@ -10,73 +10,88 @@ ok with the wrinkled state analysed and the gain reported as not computed.
 
 Scene: the quickstart drop (eps^-1 = 1e3, continued from 5e2 over the onset near 805) on
 a coarse mesh (refinement 0.4, --allow-coarse), continued from eps^-1 = 500, so the path
-is short.
+is short. The path is computed once (the direct run); each failure is made in a copy of
+that run resumed from its checkpoints (``fvkfem run --resume``: the path is read back,
+only the end of the run, the energy gain included, is computed again).
 """
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
 
 from fvkfem.errors import ConvergenceError
 from fvkfem.numerics.continuation import NaturalPathResult
+from fvkfem.pipeline import run
 from fvkfem.workflow import solve
 
 START = 5.0e2
 
 
-def _run(make, tmp_path: Path, name: str, monkeypatch=None, fail: int = 0) -> dict:
-    """The quickstart at refinement 0.4 from eps^-1 = 500 (``make``: the coarse_quickstart
-    fixture); ``fail``: what is made to fail
-    inside the end-of-path energy gain (1: the direct Newton; 2: also the fallback's
-    march along the unwrinkled branch; 3: the march ends on the wrinkled state; 4: the
-    direct Newton, and the first march ends on the wrinkled state)."""
-    if fail:
-        real_eq, real_gain = solve.equilibrium, solve.energy_gain
-        real_march = solve.natural_parameter
-        inside = {"gain": False, "marches": 0}
+def _run(direct: tuple[dict, Path], tmp_path: Path, name: str, monkeypatch,
+         fail: int) -> dict:
+    """The direct run (its summary and folder) resumed in a copy from its checkpoints;
+    ``fail``: what is made to fail inside the end-of-path energy gain (1: the direct
+    Newton; 2: also the fallback's march along the unwrinkled branch; 3: the march ends on
+    the wrinkled state; 4: the direct Newton, and the first march ends on the wrinkled
+    state)."""
+    real_eq, real_gain = solve.equilibrium, solve.energy_gain
+    real_march = solve.natural_parameter
+    inside = {"gain": False, "marches": 0}
 
-        def eq(*a, **k):
-            if inside["gain"]:
-                inside["gain"] = False
-                raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
-            return real_eq(*a, **k)
+    def eq(*a, **k):
+        if inside["gain"]:
+            inside["gain"] = False
+            raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
+        return real_eq(*a, **k)
 
-        def march(*a, **k):
-            inside["marches"] += 1
-            if fail == 3 or (fail == 4 and inside["marches"] == 1):
-                # a march that "arrives" at the wrinkled state itself
-                return NaturalPathResult(inside["x"].copy(), [{"D": k["target"],
-                                                               "iterations": 0}])
-            if fail == 2:
-                raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
-            return real_march(*a, **k)
+    def march(*a, **k):
+        inside["marches"] += 1
+        if fail == 3 or (fail == 4 and inside["marches"] == 1):
+            # a march that "arrives" at the wrinkled state itself
+            return NaturalPathResult(inside["x"].copy(), [{"D": k["target"],
+                                                           "iterations": 0}])
+        if fail == 2:
+            raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
+        return real_march(*a, **k)
 
-        def gain(*a, **k):
-            inside["gain"], inside["x"] = True, a[1]
-            return real_gain(*a, **k)
+    def gain(*a, **k):
+        inside["gain"], inside["x"] = True, a[1]
+        return real_gain(*a, **k)
 
-        monkeypatch.setattr(solve, "equilibrium", eq)
-        monkeypatch.setattr(solve, "natural_parameter", march)
-        monkeypatch.setattr(solve, "energy_gain", gain)
-    # below the onset (~730 on this mesh), so that the path has an unwrinkled step past its
-    # start (the fallback must start there), and a short path
-    return make(tmp_path, name, START)
+    monkeypatch.setattr(solve, "equilibrium", eq)
+    monkeypatch.setattr(solve, "natural_parameter", march)
+    monkeypatch.setattr(solve, "energy_gain", gain)
+    summary, folder = direct
+    shutil.copytree(folder, tmp_path / name)
+    s = run(folder.parent / f"{folder.name}.yaml", tmp_path / name, verbose=False,
+            allow_coarse=True, resume=True)
+    assert s["resumed"]["from_step"] == len(summary["path"]) - 1   # only the end recomputed
+    return s
 
 
 @pytest.fixture(scope="module")
-def direct(tmp_path_factory, coarse_quickstart):
-    return _run(coarse_quickstart, tmp_path_factory.mktemp("direct"), "direct")
+def direct_run(tmp_path_factory, coarse_quickstart) -> tuple[dict, Path]:
+    # from below the onset (~730 on this mesh), so that the path has an unwrinkled step
+    # past its start (the fallback must start there), and a short path
+    tmp = tmp_path_factory.mktemp("direct")
+    return coarse_quickstart(tmp, "direct", START), tmp / "direct"
+
+
+@pytest.fixture(scope="module")
+def direct(direct_run) -> dict:
+    return direct_run[0]
 
 
 def _gain(s: dict) -> dict:
     return next(e for e in s["events"] if e["event"] == "energy gain")
 
 
-def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeypatch,
-                                                       coarse_quickstart):
-    s = _run(coarse_quickstart, tmp_path, "fallback", monkeypatch, fail=1)
+def test_the_fallback_reaches_the_state_newton_reaches(direct, direct_run, tmp_path,
+                                                       monkeypatch):
+    s = _run(direct_run, tmp_path, "fallback", monkeypatch, fail=1)
     assert s["status"] == "ok" and direct["status"] == "ok"
     g, g0 = _gain(s), _gain(direct)
     assert g0["energy_axisymmetric"] is not None
@@ -94,12 +109,12 @@ def test_the_fallback_reaches_the_state_newton_reaches(direct, tmp_path, monkeyp
 
 
 def test_a_march_that_ends_wrinkled_is_tried_again_from_the_step_before(
-        direct, tmp_path, monkeypatch, coarse_quickstart):
+        direct, direct_run, tmp_path, monkeypatch):
     """The march from the last unwrinkled step, just below an imperfect onset, can open
     onto the wrinkled state (seen on this scene once its onset was bracketed to 0.02
     decades: from 683.6; from 666.8 it reached the state Newton reaches): then it is
     tried once more from the unwrinkled step before, and that one's state is the gain's."""
-    s = _run(coarse_quickstart, tmp_path, "retry", monkeypatch, fail=4)
+    s = _run(direct_run, tmp_path, "retry", monkeypatch, fail=4)
     g, g0 = _gain(s), _gain(direct)
     assert g["energy_axisymmetric"] == pytest.approx(g0["energy_axisymmetric"], rel=1e-9)
     prims = sorted(st["eps_inv"] for st in s["path"] if st["branch"] == "axisymmetric")
@@ -108,9 +123,9 @@ def test_a_march_that_ends_wrinkled_is_tried_again_from_the_step_before(
            f"{prims[-2]:.4g} (an unwrinkled step of the path)" in log
 
 
-def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monkeypatch,
-                                                        coarse_quickstart):
-    s = _run(coarse_quickstart, tmp_path, "nogain", monkeypatch, fail=2)
+def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, direct_run, tmp_path,
+                                                        monkeypatch):
+    s = _run(direct_run, tmp_path, "nogain", monkeypatch, fail=2)
     assert s["status"] == "ok"
     g = _gain(s)
     assert g["energy_axisymmetric"] is None and "not reached" in g["not_computed"]
@@ -121,12 +136,12 @@ def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, tmp_path, monke
 
 
 def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(
-        direct, tmp_path, monkeypatch, coarse_quickstart):
+        direct, direct_run, tmp_path, monkeypatch):
     """The branch followed from below the onset can open onto the wrinkled state on a mesh
     without the symmetry (as the path itself can): an end state whose wrinkle amplitude
     grew past the path's slide threshold gives no energy gain (ΔE would be ~0), with the
     reason, and the run stands."""
-    s = _run(coarse_quickstart, tmp_path, "slidmarch", monkeypatch, fail=3)
+    s = _run(direct_run, tmp_path, "slidmarch", monkeypatch, fail=3)
     assert s["status"] == "ok"
     g = _gain(s)
     assert g["energy_axisymmetric"] is None
