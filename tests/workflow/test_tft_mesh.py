@@ -105,22 +105,33 @@ def _quickstart_scene(**edit):
     return Scene.from_case(parse_case(data))
 
 
-def _plan(scene):
+def _reference(scene):
     from fvkfem.numerics.context import SolverContext
-    from fvkfem.workflow import mesh as wm
     from fvkfem.workflow.reference import reference_predictions
-    ref = reference_predictions(scene, SolverContext())
+    return reference_predictions(scene, SolverContext())
+
+
+@pytest.fixture(scope="module")
+def quickstart_ref():
+    """The reference phase of the quickstart scene (its 1D stability scan, the costly part);
+    it does not depend on the sector, so the sector variant below shares it."""
+    return _reference(_quickstart_scene())
+
+
+def _plan(scene, ref=None):
+    from fvkfem.workflow import mesh as wm
+    ref = ref if ref is not None else _reference(scene)
     return ref, wm.plan(scene, ref), wm
 
 
-def test_centred_wrinkled_full_disc_is_designed_from_the_axisymmetric_theory():
+def test_centred_wrinkled_full_disc_is_designed_from_the_axisymmetric_theory(quickstart_ref):
     """The quickstart drop on the full disc: its 1D state is unstable (m_c = 23), so the
     mesh is designed from the theory's zone (L_I, L_O of fvkfem.theory.finite_size), the
     design wrinkle number at least m_c, at a fraction of the DOFs of the sizes the
     sector runs use (measured: 1.29e5 against 5.7e5 Morley DOFs)."""
     from fvkfem.geometry import estimate
     scene = _quickstart_scene()
-    ref, mp, wm = _plan(scene)
+    ref, mp, wm = _plan(scene, quickstart_ref)
     assert ref.critical_m == 23 and mp.sector is None
     assert mp.design is not None and "isolated-drop tension-field theory" in mp.design["notes"][0]
     (d,) = mp.design["drops"]
@@ -145,10 +156,11 @@ def test_centred_wrinkled_full_disc_is_designed_from_the_axisymmetric_theory():
     ({"model__stability": False}, "no stability: no critical m"),
     ({"discretization__sector": "auto"}, "a sector"),
 ])
-def test_full_disc_design_only_where_the_disc_will_wrinkle(edit, why):
+def test_full_disc_design_only_where_the_disc_will_wrinkle(edit, why, quickstart_ref):
     """Without a critical m of the 1D state (taut, or no stability analysis) or on a
     sector, the sizes stay those of mesh_spec (the calibrated taut-accuracy mesh)."""
-    ref, mp, _ = _plan(_quickstart_scene(**edit))
+    sector = "discretization__sector" in edit
+    ref, mp, _ = _plan(_quickstart_scene(**edit), quickstart_ref if sector else None)
     assert mp.design is None, why
     if not any("sector" in k for k in edit):
         assert ref.critical_m is None, why      # the rule's reason: no critical m
