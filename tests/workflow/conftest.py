@@ -85,6 +85,16 @@ def coarse_quickstart():
     return make
 
 
+@pytest.fixture(scope="session")
+def quickstart_from500(tmp_path_factory, coarse_quickstart) -> tuple[dict, Path]:
+    """The coarse quickstart continued from eps^-1 = 500 (below its onset near 730 on this
+    mesh, so the path has unwrinkled steps past its start): (summary, run folder; the case
+    file is FOLDER.yaml beside it). One path for test_onset_slide (it slides onto the
+    wrinkles) and test_energy_gain (its end-of-path gain, resumed in copies); read only."""
+    tmp = tmp_path_factory.mktemp("quickstart_from500")
+    return coarse_quickstart(tmp, "from500", 500.0), tmp / "from500"
+
+
 def _facet_index(mesh) -> dict[tuple[int, int], int]:
     f = np.sort(mesh.facets, axis=0)
     return {(int(a), int(b)): k for k, (a, b) in enumerate(f.T)}

@@ -73,11 +73,10 @@ def _run(direct: tuple[dict, Path], tmp_path: Path, name: str, monkeypatch,
 
 
 @pytest.fixture(scope="module")
-def direct_run(tmp_path_factory, coarse_quickstart) -> tuple[dict, Path]:
-    # from below the onset (~730 on this mesh), so that the path has an unwrinkled step
-    # past its start (the fallback must start there), and a short path
-    tmp = tmp_path_factory.mktemp("direct")
-    return coarse_quickstart(tmp, "direct", START), tmp / "direct"
+def direct_run(quickstart_from500) -> tuple[dict, Path]:
+    """The path from START, shared with test_onset_slide (conftest)."""
+    assert quickstart_from500[0]["case"]["continuation"]["start"] == START
+    return quickstart_from500
 
 
 @pytest.fixture(scope="module")

@@ -32,8 +32,9 @@ def _event(s: dict, kind: str) -> dict:
     return next(e for e in s["events"] if e["event"] == kind)
 
 
-def test_a_path_sliding_onto_wrinkles_reports_the_onset(tmp_path, coarse_quickstart):
-    slid = coarse_quickstart(tmp_path, "from500", 500.0)
+def test_a_path_sliding_onto_wrinkles_reports_the_onset(tmp_path, coarse_quickstart,
+                                                        quickstart_from500):
+    slid = quickstart_from500[0]
     ref = coarse_quickstart(tmp_path, "from700", 700.0)
     assert slid["status"] == ref["status"] == "ok"
     on, on_ref = _event(slid, "onset"), _event(ref, "onset")
