@@ -20,7 +20,10 @@ continues from the last one (:func:`fvkfem.pipeline.run` with ``resume``), so a 
 longer than one process's life (a validation case of several hours) is computed in parts
 by the same code. The provenance then says ``parts`` and the first start; the wall time
 is that of all parts (a killed part counts up to its last checkpoint's summary). Without
-checkpoints, or under another key, the folder is run again from the start.
+checkpoints, or under another key, the folder is run again from the start; so it is when
+the pipeline refuses the checkpoints as another case's or mesh's
+(:class:`fvkfem.workflow.checkpoints.CheckpointMismatch`): that is not the run's result,
+and the fresh run's summary says why it started again.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from fvkfem.errors import FvkError, Interrupted
 from fvkfem.io.provenance import FINISHED, Stamp, cached_summary, git_state, run_key, utc_now
 from fvkfem.io.results import atomic_write_text, write_json
 from fvkfem.pipeline import run
+from fvkfem.workflow.checkpoints import CheckpointMismatch
 
 from .onset import plan
 
@@ -161,9 +165,23 @@ def _run_folder(case_text: str, folder: Path, options: dict[str, Any], fresh: bo
     write_json(folder / PARTIAL, part)
     cacheable = True
     try:
-        summary = run(case_path, folder, verbose=verbose,
-                      allow_coarse=bool(options.get("allow_coarse", False)),
-                      resume=prior is not None)
+        try:
+            summary = run(case_path, folder, verbose=verbose,
+                          allow_coarse=bool(options.get("allow_coarse", False)),
+                          resume=prior is not None)
+        except CheckpointMismatch as exc:
+            if prior is None:
+                raise
+            # checkpoints the pipeline will not resume: start again, as without them
+            prior, t0, started = None, time.perf_counter(), utc_now()
+            part = {"key": key, "started": started, "parts": 1, "wall_s": 0.0}
+            write_json(folder / PARTIAL, part)
+            summary = run(case_path, folder, verbose=verbose,
+                          allow_coarse=bool(options.get("allow_coarse", False)))
+            summary.setdefault("diagnostics", []).append(
+                f"study run: the interrupted run's checkpoints were refused ({exc}); this "
+                "run started from the beginning")
+            write_json(folder / "summary.json", summary)
     except Interrupted:
         write_json(folder / PARTIAL, {**part, "wall_s": part["wall_s"] +
                                       time.perf_counter() - t0})

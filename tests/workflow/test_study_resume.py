@@ -45,9 +45,14 @@ def _interrupted(folder, text, after: int = 2):
             runs.run_folder(text, folder)
 
 
-def test_interrupted_run_is_resumed_not_recomputed(tmp_path):
+@pytest.fixture(scope="module")
+def full(tmp_path_factory):
+    """The reference: the case run without interruption."""
+    return runs.run_folder(_text(), tmp_path_factory.mktemp("full") / "full")
+
+
+def test_interrupted_run_is_resumed_not_recomputed(tmp_path, full):
     text = _text()
-    full = runs.run_folder(text, tmp_path / "full")
     assert full["status"] == "ok" and len(full["path"]) >= 4
     folder = tmp_path / "parts"
     _interrupted(folder, text)
@@ -92,3 +97,22 @@ def test_report_says_which_runs_were_resumed():
     assert text.startswith("computed on this run (2 runs)")
     assert "1 of them resumed" in text and "2026-12-18T01:00" in text
     assert "resumed" not in provenance_text(case_provenance(recs[:1]))
+
+
+def test_checkpoints_the_pipeline_refuses_are_run_again_not_cached_as_failed(tmp_path, full):
+    """An interrupted run under the key of the case it is asked for, but whose checkpoints
+    are another case's (the pipeline's CheckpointMismatch), is run from the start: the
+    refusal is not the run's result."""
+    text, other = _text(), _text(stop=1.5)
+    folder = tmp_path / "foreign"
+    _interrupted(folder, other)                  # checkpoints of `other`
+    part = json.loads((folder / runs.PARTIAL).read_text())
+    part["key"] = runs.run_key(text, {})         # ... filed under `text`'s key
+    (folder / runs.PARTIAL).write_text(json.dumps(part))
+    res = runs.run_folder(text, folder)
+    assert res["status"] == "ok" and "resumed" not in res
+    assert "parts" not in res["provenance"]
+    assert any("checkpoints were refused" in d for d in res["diagnostics"])
+    assert [st["energy"] for st in res["path"]] == pytest.approx(
+        [st["energy"] for st in full["path"]], rel=1e-10)
+    assert runs.run_folder(text, folder)["provenance"]["reused"] is True
