@@ -249,16 +249,20 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
         # bracketed to 0.02 decades, 683.6 -> 709.7; from 666.8 the march reached the
         # state Newton reaches)
         starts = list(unwrinkled) if unwrinkled else [None]
+        failed: list[str] = []
         for k, start in enumerate(starts):
-            reached = _march_unwrinkled(P, scene, ref, ctx, rec, eps_end,
-                                        start[0] if start is not None else eps_stable,
+            eps_from = start[0] if start is not None else eps_stable
+            reached = _march_unwrinkled(P, scene, ref, ctx, rec, eps_end, eps_from,
                                         start[1] if start is not None else None,
                                         why if k == 0 else "the march from the later step "
                                         "did not reach it")
             if not isinstance(reached, Exception):
                 break
+            failed.append(f"the march from eps^-1 = {eps_from:.4g}: {reached}")
         if isinstance(reached, Exception):
-            return _no_energy_gain(P, scene, rec, eps_end, e_w, reached)
+            # every march's reason, not only the last one's
+            return _no_energy_gain(P, scene, rec, eps_end, e_w, reached if len(failed) == 1
+                                   else ConvergenceError("; ".join(failed)))
         x_ax, iterations = reached
     e_ax = float(P.energy(x_ax))
     rec.log(f"energy gain of wrinkling at eps^-1 = {eps_end:.4g}: "

@@ -128,6 +128,10 @@ def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, direct_run, tmp
     assert s["status"] == "ok"
     g = _gain(s)
     assert g["energy_axisymmetric"] is None and "not reached" in g["not_computed"]
+    # both marches' reasons (from the last unwrinkled step and from the one before)
+    prims = sorted(st["eps_inv"] for st in s["path"] if st["branch"] == "axisymmetric")
+    for e in prims[-2:]:
+        assert f"the march from eps^-1 = {e:.4g}: forced by the test" in g["not_computed"]
     assert g["energy_wrinkled"] == _gain(direct)["energy_wrinkled"]
     assert any("energy gain of wrinkling not computed" in d for d in s["diagnostics"])
     assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
@@ -144,5 +148,5 @@ def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(
     assert s["status"] == "ok"
     g = _gain(s)
     assert g["energy_axisymmetric"] is None
-    assert "the march ended on a wrinkled state" in g["not_computed"]
+    assert g["not_computed"].count("the march ended on a wrinkled state") == 2
     assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
