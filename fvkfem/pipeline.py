@@ -177,6 +177,8 @@ def _phases(scene: Scene, rec: RunRecord, ctx: SolverContext, ckpt: Checkpoints,
     with rec.phase("mesh"):
         mp = mesh.plan(scene, ref, refinement=refinement,
                        eps_inv=eps_end if scene.bendability else None)
+        for msg in mp.diagnostics:
+            rec.diagnose(msg)
         rec.update(estimate=mesh.guard(scene, mp, max_memory=max_memory, log=rec.log))
         with ctx.timed("build_mesh"):
             bundle = mesh.build(scene, ref, mp, allow_coarse=allow_coarse,

@@ -166,7 +166,9 @@ class Discretization(Section):
                   "with layers stretched along contact lines, clamped edge and hole "
                   "(validation/mesh_tolerance_calibration; calibrated for hhj and argyris "
                   "at 1e-3, morley at 3e-3 and 1e-2); wrinkled zones keep their elements "
-                  "per wavelength; refinement multiplies on top. null (default) = the "
+                  "per wavelength; refinement multiplies on top; a full-sheet mesh "
+                  "designed from the wrinkled zones does not apply it (the run says so). "
+                  "null (default) = the "
                   "fixed sizing rules (isotropic bands at the bending lengths), as before "
                   "the calibration",
         ge=1.0e-5, le=1.0e-2, hint_low="below what the calibration covers (1e-5)",

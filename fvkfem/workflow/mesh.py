@@ -161,6 +161,8 @@ class MeshPlan:
     #: the reference's zones at N and 10 elements per wavelength
     checks: list | None = None
     design: dict | None = None
+    #: what the run must be told about the plan (case keys the plan does not apply)
+    diagnostics: tuple[str, ...] = ()
 
 
 def plan(scene: Scene, ref: Reference, *, refinement: float | None = None,
@@ -210,13 +212,28 @@ def _tft_plan(scene: Scene, ref: Reference, geom, refinement: float | None,
         over["h_contact"] = disc.h_contact / L
     if disc.h_far is not None:
         over["h_far"] = disc.h_far / L
+    if disc.h_wrinkle is not None and spec.zones:
+        # the case's size at each zone's inner boundary, growing with r like the
+        # wavelength (as mesh_spec's rings); build's resolution check sees the result
+        over["zones"] = tuple(replace(z, h=disc.h_wrinkle / L,
+                                      r_ref=z.r_in[0] if z.r_in[0] > 0 else z.r_out[0])
+                              for z in spec.zones)
     if over:
         spec = replace(spec, **over)
+    diagnostics = ()
+    if disc.tolerance is not None:
+        diagnostics = (f"discretization.tolerance = {disc.tolerance:g} is not applied: this "
+                       "full-sheet mesh is designed from the wrinkled zones "
+                       f"({des.elements_per_wavelength:g} elements per design wavelength, "
+                       "the contact line at the bending length l*), and the tolerance's "
+                       "calibrated sizing covers taut scenes only; the error of T_I, T_O, "
+                       "phi is not controlled by it (refinement and h_contact, h_wrinkle, "
+                       "h_far still apply)",)
     src = ("N = " + ", ".join(f"{d.N_design:.3g}" for d in des.drops) + " per drop: the "
            "design wrinkle number of the tension-field zones (fvkfem.workflow.tft_mesh"
            + (f"; at least the 1D critical m = {N_min:g}" if N_min else "") + ")")
     return MeshPlan(None, geom, spec, des.N if des.drops else None, N_source=src,
-                    checks=des.checks(), design=des.to_dict(L))
+                    checks=des.checks(), design=des.to_dict(L), diagnostics=diagnostics)
 
 
 def guard(scene: Scene, mp: MeshPlan, *, max_memory: float | None = None,

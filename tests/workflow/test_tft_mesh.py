@@ -164,3 +164,23 @@ def test_full_disc_design_only_where_the_disc_will_wrinkle(edit, why, quickstart
     assert mp.design is None, why
     if not any("sector" in k for k in edit):
         assert ref.critical_m is None, why      # the rule's reason: no critical m
+
+
+def test_designed_full_disc_applies_h_wrinkle_and_says_the_tolerance_is_not_applied(
+        quickstart_ref):
+    """A designed mesh takes the case's h_wrinkle as the zone's size at its inner boundary
+    (growing with r like the wavelength) and says that discretization.tolerance (a taut
+    sizing) does not apply to it; without them the plan says nothing."""
+    scene = _quickstart_scene()
+    L = scene.length_scale
+    _, plain, _ = _plan(scene, quickstart_ref)
+    assert plain.diagnostics == ()
+    (z0,) = plain.spec.zones
+    h_w = 0.5 * z0.h * z0.r_in[0] / z0.r_ref * L        # half the designed size there [m]
+    _, mp, _ = _plan(_quickstart_scene(discretization__h_wrinkle=h_w,
+                                       discretization__tolerance=1e-3), quickstart_ref)
+    (z,) = mp.spec.zones
+    assert z.h * z.r_in[0] / z.r_ref * L == pytest.approx(h_w, rel=1e-12)
+    assert z.r_in == z0.r_in and z.r_out == z0.r_out
+    (msg,) = mp.diagnostics
+    assert "discretization.tolerance = 0.001 is not applied" in msg
