@@ -173,7 +173,7 @@ def _run_folder(case_text: str, folder: Path, options: dict[str, Any], fresh: bo
             if prior is None:
                 raise
             # checkpoints the pipeline will not resume: start again, as without them
-            prior, t0, started = None, time.perf_counter(), utc_now()
+            t0, started = time.perf_counter(), utc_now()
             part = {"key": key, "started": started, "parts": 1, "wall_s": 0.0}
             write_json(folder / PARTIAL, part)
             summary = run(case_path, folder, verbose=verbose,
