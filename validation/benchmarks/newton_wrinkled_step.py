@@ -20,6 +20,14 @@ Probes besides the line searches (session 8, pipeline_drops.md):
   tangent    Newton (energy line search) from the tangent predictor x + h dx/ds instead
              of the secant one, dx/ds = -K^-1 dR/ds at the checkpoint
              (:func:`fvkfem.numerics.bendability.tangent_predictor`).
+  modes      the six lowest eigenvalues of K v = lambda M v at the checkpoint over the
+             stiffness scale mean|K_ii| / mean|M_ii|, then Newton (energy line search) with
+             the M-fraction of every step |v_k^T M dx| / |dx|_M along each of them
+             (session 12, pipeline_drops.md);
+  exact      Newton with an exact line search: the zero of g(a) = R(x + a dx) . dx (the
+             energy's slope along dx, from residuals: the energy itself cannot resolve
+             these steps), bracketed from a = 1 by doubling, then regula falsi (Illinois)
+             to |g| <= 1e-3 |g(0)|.
 """
 
 from __future__ import annotations
@@ -38,6 +46,7 @@ from fvkfem.errors import ConvergenceError
 from fvkfem.numerics.context import SolverContext
 from fvkfem.numerics.bendability import tangent_predictor
 from fvkfem.numerics.continuation import secant_predictor
+from fvkfem.numerics.eigen import stiffness_scale
 from fvkfem.numerics.newton import newton
 from fvkfem.workflow import mesh
 from fvkfem.workflow.problem import make_problem
@@ -189,9 +198,88 @@ def probe_tangent(P, x_sec, solver, fac, at, scene) -> None:
           + " ".join(f"{rec['residual']:.1e}" for rec in hist))
 
 
+def probe_modes(P, x, solver, fac, at, scene, k: int = 6) -> None:
+    """The lowest eigenvalues at the checkpoint, and Newton's steps measured along them."""
+    x_ck, s = at
+    D_target = P.get_param("D")
+    P.set_param("D", scene.D_at(10 ** s))
+    _, K_ck = P.residual_and_tangent(x_ck)
+    P.set_param("D", D_target)
+    M = P.mass_matrix()
+    kscale = stiffness_scale(K_ck, M)
+    op = sla.LinearOperator(K_ck.shape, matvec=fac.solve, dtype=float)
+    vals, Phi = sla.eigsh(K_ck, k=k, M=M, sigma=0.0, OPinv=op, which="LM", tol=1e-6)
+    order = np.argsort(vals)
+    vals, Phi = vals[order], Phi[:, order]
+    Phi = Phi / np.sqrt(np.einsum("ij,ij->j", Phi, M @ Phi))
+    print("    lowest eigenvalues / stiffness scale at the checkpoint: "
+          + " ".join(f"{v / kscale:.2e}" for v in vals))
+    states = [np.array(x, copy=True)]
+    tangent = P.tangent
+
+    def recording(xx):
+        states.append(np.array(xx, copy=True))
+        return tangent(xx)
+
+    P.tangent = recording           # Newton assembles the tangent at every accepted iterate
+    try:
+        res = newton(P, x, None, max_iter=30, linear_solver=solver, line_search="energy")
+        states.append(res.x)
+        hist, ok = res.history, True
+    except ConvergenceError as exc:
+        hist, ok = exc.details.get("history") or [], False
+    finally:
+        del P.tangent
+    print(f"    {'converged' if ok else 'NOT converged'} in {len(hist) - 1} iterations")
+    for i, rec in enumerate(hist[1:], start=1):
+        line = (f"    {i:3d}  |R| = {rec['residual']:.2e}  alpha {rec.get('alpha', 0):.3g}")
+        if i < len(states):
+            dx = states[i] - states[i - 1]
+            n = float(np.sqrt(dx @ (M @ dx)))
+            line += "  along the modes: " + " ".join(
+                f"{abs(c) / max(n, 1e-300):.2f}" for c in Phi.T @ (M @ dx))
+        print(line)
+
+
+def probe_exact(P, x, solver, fac, at, scene, max_iter: int = 30) -> None:
+    """Newton with the exact line search on the slope g(a) = R(x + a dx) . dx."""
+    r, K = P.residual_and_tangent(x)
+    tol, n_res = _tol(r), 0
+    for it in range(max_iter + 1):
+        nr = float(np.linalg.norm(r))
+        if nr <= tol or it == max_iter:
+            break
+        dx = -solver.factorize(K).solve(r)
+        g0 = float(r @ dx)
+        a = 1.0
+        ga = float(P.residual(x + dx) @ dx)
+        n_res += 1
+        if abs(ga) > 1e-3 * abs(g0):
+            lo, g_lo, hi, g_hi = 0.0, g0, a, ga
+            while g_hi < 0 and hi < 8.0:          # the minimum lies beyond: bracket it
+                lo, g_lo, hi = hi, g_hi, 2.0 * hi
+                g_hi = float(P.residual(x + hi * dx) @ dx)
+                n_res += 1
+            for _ in range(4):
+                a = lo - g_lo * (hi - lo) / (g_hi - g_lo)
+                ga = float(P.residual(x + a * dx) @ dx)
+                n_res += 1
+                if abs(ga) <= 1e-3 * abs(g0):
+                    break
+                if ga < 0:
+                    lo, g_lo, g_hi = a, ga, 0.5 * g_hi
+                else:
+                    hi, g_hi, g_lo = a, ga, 0.5 * g_lo
+        print(f"    {it:3d}  |R| = {nr:.2e}  alpha {a:.3g}")
+        x = x + a * dx
+        r, K = P.residual_and_tangent(x)
+    print(f"    {'converged' if nr <= tol else 'NOT converged'} in {it} iterations "
+          f"(|R| = {nr:.2e}, tol {tol:.1e}), {n_res} residuals in the line searches")
+
+
 #: probes selectable in place of a line search
 PROBES = {"accuracy": probe_accuracy, "krylov": probe_krylov, "softchord": probe_softchord,
-          "tangent": probe_tangent}
+          "tangent": probe_tangent, "modes": probe_modes, "exact": probe_exact}
 
 
 if __name__ == "__main__":
