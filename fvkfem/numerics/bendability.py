@@ -51,7 +51,7 @@ from fvkfem.errors import ConvergenceError, NumericalError
 from .branch import branch_switch, switch_amplitude
 from .context import SolverContext, context_or_default
 from .continuation import StepControl, secant_predictor
-from .descent import descend
+from .descent import descend, descend_after_newton
 from .newton import newton
 from .stability import Classifier, is_unstable, problem_stability
 
@@ -199,18 +199,19 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 # energy instead; it stops only at a stable state (reported as an event)
                 ctx.log(f"Newton failed on the primary branch ({exc}); energy descent")
                 solver.release()
-                res = descend(problem, xg, ctx)
+                res = descend_after_newton(problem, xg, exc, ctx)
                 method = "energy-descent"
         else:
+            failed = None
             try:
                 res = newton(problem, xg, ctx, max_iter=15, linear_solver=solver)
                 method = "newton"
-            except ConvergenceError:
+            except ConvergenceError as exc:
                 # the predictor was too far for Newton: a shorter step first (the outer
                 # loop halves it); an energy descent only once steps are already short
                 if abs(step) > 4 * control.minimum:
                     raise
-                res = None
+                res, failed = None, exc
             if res is not None and res.inertia is not None and \
                     res.inertia[1] > int(getattr(problem, "inertia_offset", 0)):
                 solver.release()        # the zero-mode check below factorises on its own
@@ -220,7 +221,10 @@ def bendability_path(problem: Any, x0: np.ndarray, eps_start: float, eps_end: fl
                 # equilibrium when it converged (the descent leaves it along the
                 # negative-curvature mode)
                 solver.release()
-                res = descend(problem, xg if res is None else res.x, ctx)
+                # (after a failed Newton, from its last iterate where its steps were the
+                # descent's own: they would be taken again, ~15 factorisations)
+                res = descend_after_newton(problem, xg, failed, ctx) if res is None else \
+                    descend(problem, res.x, ctx)
                 method = "energy-descent"
         return res, method, time.perf_counter() - t0
 

@@ -28,7 +28,8 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
                     rtol: float = 1e-10, atol: float = 1e-13, max_iter: int = 200,
                     metric=None, shift0: float | None = None, c1: float = 1e-4,
                     callback: Callable[[int, dict], None] | None = None,
-                    stall_window: int = 25) -> NewtonResult:
+                    stall_window: int = 25, history0: list[dict] | None = None
+                    ) -> NewtonResult:
     """Shifted (Levenberg-Marquardt) Newton that descends the energy to a local *minimum*.
 
     Each step factorises K + mu M (M: ``metric``, default ``problem.mass_matrix()``) with
@@ -42,6 +43,11 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
     Needs a backend with inertia (PARDISO) and a non-saddle problem (Morley).
     Raises ConvergenceError after ``max_iter`` steps. Iterations go to ``ctx``'s
     observers (``on_iteration("descent", ...)``).
+
+    ``history0``: the records of steps already taken to ``x0`` that this descent would
+    itself have taken from ``history0[0]``'s state (:func:`descend_after_newton`): the
+    tolerance is then relative to that state's residual, the stagnation window and the
+    iteration count include them, and ``max_iter`` counts them too.
     """
     if getattr(problem, "saddle_point", False):
         raise NotImplementedError("minimize_energy needs an energy (not a mixed Lagrangian)")
@@ -58,15 +64,22 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
     e = problem.energy(x)
     rn = _norm(r)
     fs = _norm(problem.external_force()) if hasattr(problem, "external_force") else 0.0
-    tol = atol + rtol * max(rn, fs)
     kscale = stiffness_scale(K, M)
     mu_min = 1e-12 * kscale
     mu = 0.0 if shift0 is None else shift0
-    history = [{"iteration": 0, "residual": rn, "energy": e, "shift": mu}]
-    ctx.iteration("descent", 0, history[-1])
+    if history0:
+        tol = atol + rtol * max(float(history0[0]["residual"]), fs)
+        history = [dict(h, shift=0.0) for h in history0]
+        history[-1].update(residual=rn, energy=e)
+        done = len(history0) - 1
+    else:
+        tol = atol + rtol * max(rn, fs)
+        history = [{"iteration": 0, "residual": rn, "energy": e, "shift": mu}]
+        ctx.iteration("descent", 0, history[-1])
+        done = 0
     tim = {"assembly": 0.0, "factor": 0.0, "solve": 0.0, "line_search": 0.0}
     inertia = None
-    for it in range(1, max_iter + 1):
+    for it in range(done + 1, max_iter + 1):
         if rn <= tol:
             # stationary: a minimum if K itself is positive definite, else a saddle
             t0 = time.perf_counter()
@@ -222,5 +235,68 @@ def descend(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
     sector); use 1e-7 relative to the external force, 1e-9 of the force scale absolute.
     """
     fs = float(problem.force_scale()) if hasattr(problem, "force_scale") else 1.0
-    return minimize_energy(problem, x0, ctx, max_iter=max_iter, rtol=1e-7, atol=1e-9 * fs,
-                           callback=callback)
+    return minimize_energy(problem, x0, ctx, max_iter=max_iter, rtol=DESCENT_RTOL,
+                           atol=DESCENT_ATOL * fs, callback=callback)
+
+
+#: :func:`minimize_energy`'s default stagnation window
+STALL_WINDOW = 25
+
+#: :func:`descend`'s tolerance: relative to max(|R(x0)|, |F_ext|), and absolute in units of
+#: the problem's force scale
+DESCENT_RTOL, DESCENT_ATOL = 1e-7, 1e-9
+
+
+def descend_after_newton(problem, x0: np.ndarray, failed: ConvergenceError,
+                         ctx: SolverContext | None = None, *, max_iter: int = 300
+                         ) -> NewtonResult:
+    """:func:`descend` from ``x0`` after Newton from ``x0`` failed with ``failed``,
+    without taking Newton's steps again.
+
+    Where the tangent is positive definite, the descent's step is Newton's step
+    −K⁻¹R (no shift) with the same energy Armijo backtracking from α = 1 (same c1). So
+    while every Newton iteration factorised a positive-definite tangent (its inertia,
+    beyond ``problem.inertia_offset``) and was accepted by the energy's Armijo test
+    itself (record ``armijo``), and no state before the last met the descent's own
+    tolerance, the descent from ``x0`` would take exactly Newton's iterates: it
+    continues from Newton's last one (``failed.details["x"]``), with Newton's records
+    as its first ones (tolerance, stagnation window, iteration count). Otherwise it
+    descends from ``x0``, as :func:`descend`. Seen on a wrinkled path (two drops,
+    1.2e5 DOFs): the first 14 descent iterations, ~50 s, repeated Newton's 15.
+    """
+    fs = float(problem.force_scale()) if hasattr(problem, "force_scale") else 1.0
+    start = newton_prefix(problem, failed, DESCENT_RTOL, DESCENT_ATOL * fs)
+    if start is None:
+        return minimize_energy(problem, x0, ctx, max_iter=max_iter, rtol=DESCENT_RTOL,
+                               atol=DESCENT_ATOL * fs)
+    x_last, history0 = start
+    if ctx is not None:
+        ctx.log(f"energy descent from Newton's iterate {len(history0) - 1} (its steps were "
+                "the descent's own: positive-definite tangent, energy Armijo steps)")
+    return minimize_energy(problem, x_last, ctx, max_iter=max_iter, rtol=DESCENT_RTOL,
+                           atol=DESCENT_ATOL * fs, history0=history0)
+
+
+def newton_prefix(problem, failed: ConvergenceError, rtol: float, atol: float, *,
+                  c1: float = 1e-4) -> tuple[np.ndarray, list[dict]] | None:
+    """(Newton's last iterate, its records) if :func:`minimize_energy` with (``rtol``,
+    ``atol``, ``c1``) from Newton's start would have taken the same steps (see
+    :func:`descend_after_newton`), else None."""
+    d = getattr(failed, "details", {}) or {}
+    x, hist = d.get("x"), d.get("history") or []
+    if x is None or len(hist) < 2 or d.get("c1", c1) != c1:
+        return None
+    offset = int(getattr(problem, "inertia_offset", 0))
+    fs = float(np.linalg.norm(problem.external_force())) \
+        if hasattr(problem, "external_force") else 0.0
+    tol = atol + rtol * max(float(hist[0]["residual"]), fs)
+    for h in hist[1:]:
+        inertia = h.get("inertia")
+        if not (h.get("armijo") and inertia is not None and inertia[1] <= offset
+                and "energy" in h):
+            return None
+    if any(h["residual"] <= tol for h in hist[:-1]):
+        return None       # the descent would have stopped (or left a saddle) before
+    if len(hist) >= 2 * STALL_WINDOW:
+        return None       # its stagnation test could have stopped it before
+    return np.asarray(x), [dict(h) for h in hist]

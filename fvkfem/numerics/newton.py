@@ -24,8 +24,10 @@ Line search (``line_search=``):
 Convergence: ||R|| <= atol + rtol * max(||R(x0)||, ||F_ext||) (2-norms), or a tiny step
 (||dx|| <= stol (1 + ||x||)) together with ||R|| <= 1e3 * (that tolerance), or the
 round-off floor just above it (:func:`_newton_floor`).
-Failure raises ``fvkfem.errors.ConvergenceError`` (iterations, residual, history); a
-non-finite residual is never returned. A line search that fails is accepted at its best
+Failure raises ``fvkfem.errors.ConvergenceError`` (iterations, residual, history; after
+``max_iter`` iterations also the last iterate ``x``); a non-finite residual is never
+returned. Each iteration's record has the inertia of the tangent it factorised and, with
+the energy line search, whether the energy's Armijo test itself accepted the step. A line search that fails is accepted at its best
 trial, unless that trial's residual exceeds :data:`DIVERGED` times the current one (far
 from the round-off floor): then Newton stops at once (fail fast).
 """
@@ -135,6 +137,7 @@ def newton(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
 
         t0 = time.perf_counter()
         alpha, x_new, r_new, rn_new, e_new, mode = 1.0, None, None, np.inf, None, "full"
+        armijo = False
         if line_search is None:
             x_new = x + dx
             r_new = problem.residual(x_new)
@@ -151,7 +154,7 @@ def newton(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
                 ok = np.isfinite(rnt)
                 if ok and energy_mode:
                     et = problem.energy(xt)
-                    ok = np.isfinite(et) and et <= e + c1 * alpha * slope
+                    ok = armijo = np.isfinite(et) and et <= e + c1 * alpha * slope
                     # near convergence the energy change falls below the round-off of the
                     # energy itself (pre-stress energy >> its variation): judge by residual
                     if not ok and np.isfinite(et) and \
@@ -194,9 +197,14 @@ def newton(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
         rn = rn_new
         if use_energy:
             e = e_new if e_new is not None else problem.energy(x)
-        rec = {"iteration": it, "residual": rn, "alpha": alpha, "step": step, "mode": mode}
+        rec = {"iteration": it, "residual": rn, "alpha": alpha, "step": step, "mode": mode,
+               "inertia": None if inertia is None else tuple(int(v) for v in inertia)}
         if use_energy:
             rec["energy"] = e
+            # accepted by the energy's Armijo test itself (not by the residual fallback,
+            # not a failed search): a step :func:`~fvkfem.numerics.descent.minimize_energy`
+            # takes too where the tangent is positive definite (see descend_after_newton)
+            rec["armijo"] = bool(armijo and mode == "energy")
         history.append(rec)
         if callback:
             callback(it, rec)
@@ -212,7 +220,7 @@ def newton(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
 
     raise ConvergenceError(f"Newton did not converge in {max_iter} iterations "
                            f"(|R| = {rn:.3e}, tol {tol:.3e})", iterations=max_iter, residual=rn,
-                           history=history)
+                           history=history, x=x, c1=c1)
 
 
 def _newton_floor(history: list[dict], tol: float, window: int = 4) -> bool:

@@ -6,13 +6,16 @@ import sys
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(__file__)), "fem"))
 from _meshes import annulus  # noqa: E402
 
 from fvkfem.fem import BoundaryConditions, FvKProblem  # noqa: E402
 from fvkfem.numerics.linear import LinearSolver, available_backends  # noqa: E402
-from fvkfem.numerics.descent import minimize_energy  # noqa: E402
+from fvkfem.errors import ConvergenceError  # noqa: E402
+from fvkfem.numerics.descent import (DESCENT_ATOL, DESCENT_RTOL, descend,  # noqa: E402
+                                     descend_after_newton, minimize_energy, newton_prefix)
 from fvkfem.numerics.newton import newton  # noqa: E402
 
 pytestmark = pytest.mark.skipif("pardiso" not in available_backends(),
@@ -96,3 +99,84 @@ def test_zero_modes_tells_a_symmetry_mode_from_an_instability(lam_low, expected)
     M = sp.diags(m).tocsr()
     assert LinearSolver("pardiso").factorize(K).inertia[1] == 1
     assert zero_modes(K, M, 1, kscale=float(np.mean(lam))) == expected
+
+
+class _SoftQuartic:
+    """E = (x0^4 / 4 + lam x0^2 / 2) + (x1^2 + x2^2) / 2 + c x0^2 x1: a stiff pair slaved
+    to one soft coordinate whose energy is quartic, so Newton converges only linearly
+    along it (ratio ~2/3), with a positive-definite tangent and Armijo steps throughout
+    (the wrinkled-path pattern of pipeline_drops.md, session 12). Counts assemblies."""
+
+    def __init__(self, lam=1e-8, c=0.1):
+        self.lam, self.c, self.assemblies = lam, c, 0
+
+    def energy(self, x):
+        return (x[0] ** 4 / 4 + self.lam * x[0] ** 2 / 2 + (x[1] ** 2 + x[2] ** 2) / 2
+                + self.c * x[0] ** 2 * x[1])
+
+    def residual(self, x):
+        return np.array([x[0] ** 3 + self.lam * x[0] + 2 * self.c * x[0] * x[1],
+                         x[1] + self.c * x[0] ** 2, x[2]])
+
+    def tangent(self, x):
+        self.assemblies += 1
+        return sp.csr_matrix(np.array([[3 * x[0] ** 2 + self.lam + 2 * self.c * x[1],
+                                        2 * self.c * x[0], 0.0],
+                                       [2 * self.c * x[0], 1.0, 0.0], [0.0, 0.0, 1.0]]))
+
+    def residual_and_tangent(self, x):
+        return self.residual(x), self.tangent(x)
+
+    def mass_matrix(self):
+        return sp.identity(3, format="csr")
+
+    def external_force(self):
+        return np.zeros(3)
+
+
+def test_descent_after_newton_continues_from_newtons_iterate_not_from_its_start():
+    """Newton fails (max_iter 8) on the soft quartic; every step was the descent's own,
+    so descend_after_newton starts from Newton's last iterate: the same end state and
+    iteration count as the descent from Newton's start, 8 assemblies fewer."""
+    x0 = np.array([1.0, 0.3, -0.2])
+    P = _SoftQuartic()
+    with pytest.raises(ConvergenceError) as info:
+        newton(P, x0, max_iter=8)
+    hist = info.value.details["history"]
+    assert all(h["armijo"] and h["inertia"][1] == 0 for h in hist[1:])   # the premise
+    assert newton_prefix(P, info.value, DESCENT_RTOL, DESCENT_ATOL) is not None
+    P.assemblies = 0
+    full = descend(P, x0)
+    n_full = P.assemblies
+    P.assemblies = 0
+    short = descend_after_newton(P, x0, info.value)
+    assert short.converged and full.converged
+    assert short.iterations == full.iterations > 8
+    assert np.allclose(short.x, full.x, rtol=0.0, atol=1e-14)
+    assert [h["residual"] for h in short.history] == pytest.approx(
+        [h["residual"] for h in full.history], rel=1e-12)
+    assert P.assemblies == n_full - 8
+
+
+def test_descent_after_newton_starts_over_where_newton_left_the_descent_path():
+    """A Newton step the descent would not take (here: a record whose energy Armijo test
+    did not accept it; or no iterate carried) makes descend_after_newton descend from the
+    start, exactly as descend."""
+    x0 = np.array([1.0, 0.3, -0.2])
+    P = _SoftQuartic()
+    with pytest.raises(ConvergenceError) as info:
+        newton(P, x0, max_iter=8)
+    info.value.details["history"][3]["armijo"] = False
+    assert newton_prefix(P, info.value, DESCENT_RTOL, DESCENT_ATOL) is None
+    P.assemblies = 0
+    again = descend_after_newton(P, x0, info.value)
+    n_again = P.assemblies
+    P.assemblies = 0
+    full = descend(P, x0)
+    assert n_again == P.assemblies and np.array_equal(again.x, full.x)
+    assert newton_prefix(P, ConvergenceError("no details"), DESCENT_RTOL, DESCENT_ATOL) is None
+    # an indefinite tangent on the way: the descent would have shifted it
+    with pytest.raises(ConvergenceError) as info2:
+        newton(P, x0, max_iter=8)
+    info2.value.details["history"][2]["inertia"] = (2, 1)
+    assert newton_prefix(P, info2.value, DESCENT_RTOL, DESCENT_ATOL) is None

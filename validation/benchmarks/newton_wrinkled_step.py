@@ -28,6 +28,10 @@ Probes besides the line searches (session 8, pipeline_drops.md):
              energy's slope along dx, from residuals: the energy itself cannot resolve
              these steps), bracketed from a = 1 by doubling, then regula falsi (Illinois)
              to |g| <= 1e-3 |g(0)|.
+  descent    Newton (15 iterations, as the path) and, if it fails, the energy descent the
+             path then runs twice: from the predictor (fvkfem.numerics.descent.descend, as
+             before session 12) and from Newton's last iterate where its steps were the
+             descent's own (descend_after_newton); their end states, iterations and times.
 """
 
 from __future__ import annotations
@@ -46,6 +50,7 @@ from fvkfem.errors import ConvergenceError
 from fvkfem.numerics.context import SolverContext
 from fvkfem.numerics.bendability import tangent_predictor
 from fvkfem.numerics.continuation import secant_predictor
+from fvkfem.numerics.descent import descend, descend_after_newton
 from fvkfem.numerics.eigen import stiffness_scale
 from fvkfem.numerics.newton import newton
 from fvkfem.workflow import mesh
@@ -277,9 +282,33 @@ def probe_exact(P, x, solver, fac, at, scene, max_iter: int = 30) -> None:
           f"(|R| = {nr:.2e}, tol {tol:.1e}), {n_res} residuals in the line searches")
 
 
+def probe_descent(P, x, solver, fac, at, scene) -> None:
+    """The path's Newton, then both descents after its failure (see the docstring)."""
+    try:
+        newton(P, x, None, max_iter=15, linear_solver=solver)
+        print("    Newton converged: no descent")
+        return
+    except ConvergenceError as exc:
+        failed = exc
+    print(f"    Newton failed: {failed}")
+    out = {}
+    for name, run in (("descend", lambda: descend(P, x)),
+                      ("descend_after_newton", lambda: descend_after_newton(P, x, failed))):
+        t0 = time.perf_counter()
+        res = run()
+        out[name] = res
+        print(f"    {name}: converged {res.converged}, {res.iterations} iterations, "
+              f"|R| = {res.residual_norm:.2e}, E = {P.energy(res.x):.12e}, "
+              f"{time.perf_counter() - t0:.1f} s")
+    a, b = out["descend"].x, out["descend_after_newton"].x
+    print(f"    |x_after - x_descend| / |x_descend| = "
+          f"{np.linalg.norm(a - b) / np.linalg.norm(a):.2e}")
+
+
 #: probes selectable in place of a line search
 PROBES = {"accuracy": probe_accuracy, "krylov": probe_krylov, "softchord": probe_softchord,
-          "tangent": probe_tangent, "modes": probe_modes, "exact": probe_exact}
+          "tangent": probe_tangent, "modes": probe_modes, "exact": probe_exact,
+          "descent": probe_descent}
 
 
 if __name__ == "__main__":
