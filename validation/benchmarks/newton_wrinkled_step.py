@@ -152,8 +152,9 @@ def probe_krylov(P, x, solver, fac, at, scene) -> None:
           f"{total} GMRES iterations (preconditioner solves), 0 new factorisations")
 
 
-def probe_softchord(P, x, solver, fac, at, scene, n_soft: int = 6, its: int = 60) -> None:
-    """Chord steps off the soft span, a projected Newton in it (see the docstring)."""
+def _soft_modes(P, fac, at, scene, k: int):
+    """(K at the checkpoint, M, its k lowest eigenvalues and vectors of K v = λ M v by
+    shift-invert at 0 with the checkpoint's factorisation ``fac``); P's D is kept."""
     x_ck, s = at
     D_target = P.get_param("D")
     P.set_param("D", scene.D_at(10 ** s))
@@ -161,7 +162,13 @@ def probe_softchord(P, x, solver, fac, at, scene, n_soft: int = 6, its: int = 60
     P.set_param("D", D_target)
     M = P.mass_matrix()
     op = sla.LinearOperator(K_ck.shape, matvec=fac.solve, dtype=float)
-    vals, Phi = sla.eigsh(K_ck, k=n_soft, M=M, sigma=0.0, OPinv=op, which="LM", tol=1e-6)
+    vals, Phi = sla.eigsh(K_ck, k=k, M=M, sigma=0.0, OPinv=op, which="LM", tol=1e-6)
+    return K_ck, M, vals, Phi
+
+
+def probe_softchord(P, x, solver, fac, at, scene, n_soft: int = 6, its: int = 60) -> None:
+    """Chord steps off the soft span, a projected Newton in it (see the docstring)."""
+    _, M, vals, Phi = _soft_modes(P, fac, at, scene, n_soft)
     print(f"    softest eigenvalues at the checkpoint: {np.sort(vals)}")
     r = P.residual(x)
     tol = _tol(r)
@@ -205,15 +212,8 @@ def probe_tangent(P, x_sec, solver, fac, at, scene) -> None:
 
 def probe_modes(P, x, solver, fac, at, scene, k: int = 6) -> None:
     """The lowest eigenvalues at the checkpoint, and Newton's steps measured along them."""
-    x_ck, s = at
-    D_target = P.get_param("D")
-    P.set_param("D", scene.D_at(10 ** s))
-    _, K_ck = P.residual_and_tangent(x_ck)
-    P.set_param("D", D_target)
-    M = P.mass_matrix()
+    K_ck, M, vals, Phi = _soft_modes(P, fac, at, scene, k)
     kscale = stiffness_scale(K_ck, M)
-    op = sla.LinearOperator(K_ck.shape, matvec=fac.solve, dtype=float)
-    vals, Phi = sla.eigsh(K_ck, k=k, M=M, sigma=0.0, OPinv=op, which="LM", tol=1e-6)
     order = np.argsort(vals)
     vals, Phi = vals[order], Phi[:, order]
     Phi = Phi / np.sqrt(np.einsum("ij,ij->j", Phi, M @ Phi))
