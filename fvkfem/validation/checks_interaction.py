@@ -120,6 +120,11 @@ def fvk_rows(pairs: dict[float, dict[str, Any]], alone: dict[float, dict[str, An
                 pv, av = _drop_values(p, k), _drop_values(a, 0)
                 row.update({"N pair": pv["N"], "N alone": av["N"]})
                 row.update({f"d{q}": _dev(pv[q], av[q]) for q in QUANTITIES})
+                if loaded is not None:
+                    # every row has the loaded columns (the report's table takes its
+                    # columns from the first row): None away from ``loaded_at``
+                    row["N alone loaded"] = None
+                    row.update({f"d{q} loaded": None for q in QUANTITIES})
                 if (loaded is not None and d == loaded_at and loaded.get("status") == "ok"
                         and len(loaded.get("drops") or []) == 1):
                     lv = _drop_values(loaded, 0)

@@ -72,6 +72,9 @@ def test_fvk_rows_give_the_deviations_from_the_lone_drop():
     assert all(r["dT_I"] == pytest.approx(0.004) and r["dL_O"] == pytest.approx(0.036)
                and r["dL_I"] == pytest.approx(-0.03) for r in far)
     assert all(r["dT_I loaded"] == pytest.approx(0.004) for r in far)
+    # the same columns in every row (the report's table takes the first row's)
+    assert all(list(r) == list(rows[0]) for r in rows)
+    assert all(r["dT_I loaded"] is None for r in rows if r["d/R"] == 4.0)
     crit, ok = ci.judge_fvk(rows, far=8.0, bounds=BOUNDS)
     assert ok, [c for c in crit if not c["pass"]]
 
