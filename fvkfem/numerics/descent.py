@@ -24,11 +24,19 @@ from .eigen import lowest_eigenpairs, stiffness_scale, zero_modes
 from .newton import NewtonResult, _finish, _norm
 
 
+#: :func:`minimize_energy`'s default stagnation window
+STALL_WINDOW = 25
+
+#: :func:`descend`'s tolerance: relative to max(|R(x0)|, |F_ext|), and absolute in units of
+#: the problem's force scale
+DESCENT_RTOL, DESCENT_ATOL = 1e-7, 1e-9
+
+
 def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
                     rtol: float = 1e-10, atol: float = 1e-13, max_iter: int = 200,
                     metric=None, shift0: float | None = None, c1: float = 1e-4,
                     callback: Callable[[int, dict], None] | None = None,
-                    stall_window: int = 25, history0: list[dict] | None = None
+                    stall_window: int = STALL_WINDOW, history0: list[dict] | None = None
                     ) -> NewtonResult:
     """Shifted (Levenberg-Marquardt) Newton that descends the energy to a local *minimum*.
 
@@ -238,13 +246,6 @@ def descend(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
     return minimize_energy(problem, x0, ctx, max_iter=max_iter, rtol=DESCENT_RTOL,
                            atol=DESCENT_ATOL * fs, callback=callback)
 
-
-#: :func:`minimize_energy`'s default stagnation window
-STALL_WINDOW = 25
-
-#: :func:`descend`'s tolerance: relative to max(|R(x0)|, |F_ext|), and absolute in units of
-#: the problem's force scale
-DESCENT_RTOL, DESCENT_ATOL = 1e-7, 1e-9
 
 
 def descend_after_newton(problem, x0: np.ndarray, failed: ConvergenceError,

@@ -27,9 +27,10 @@ round-off floor just above it (:func:`_newton_floor`).
 Failure raises ``fvkfem.errors.ConvergenceError`` (iterations, residual, history; after
 ``max_iter`` iterations also the last iterate ``x``); a non-finite residual is never
 returned. Each iteration's record has the inertia of the tangent it factorised and, with
-the energy line search, whether the energy's Armijo test itself accepted the step. A line search that fails is accepted at its best
-trial, unless that trial's residual exceeds :data:`DIVERGED` times the current one (far
-from the round-off floor): then Newton stops at once (fail fast).
+the energy line search, whether the energy's Armijo test itself accepted the step. A
+line search that fails is accepted at its best trial, unless that trial's residual
+exceeds :data:`DIVERGED` times the current one (far from the round-off floor): then
+Newton stops at once (fail fast).
 """
 
 from __future__ import annotations
