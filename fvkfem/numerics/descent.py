@@ -247,7 +247,6 @@ def descend(problem, x0: np.ndarray, ctx: SolverContext | None = None, *,
                            atol=DESCENT_ATOL * fs, callback=callback)
 
 
-
 def descend_after_newton(problem, x0: np.ndarray, failed: ConvergenceError,
                          ctx: SolverContext | None = None, *, max_iter: int = 300
                          ) -> NewtonResult:
