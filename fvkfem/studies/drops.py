@@ -157,31 +157,27 @@ def tension_field_interaction(separations: Sequence[float] = SEPARATIONS, *,
     """T_I, T_O, L_I, L_O of two equal drops ``drop`` on the sheet of ``base`` against
     d / R (module docstring)."""
     ctx = ctx or SolverContext()
+
+    def solve(scene: Scene):
+        return solve_tension_field_2d(scene, refinement=refinement, ctx=ctx,
+                                      sensitivity=False, keep_fields=False)
+
     one = scene_at(None, base, drop=drop)
-    tf1 = solve_tension_field_2d(one, refinement=refinement, ctx=ctx, sensitivity=False,
-                                 keep_fields=False)
-    single = _per_drop(tf1)[0]
+    single = _per_drop(solve(one))[0]
     loaded = copy.deepcopy(base)
     outer = loaded["boundary"]["outer"]
     outer["pretension"] = float(outer["pretension"]) + background_rise(one)
     rows = []
     for s in separations:
-        tf = solve_tension_field_2d(scene_at(s, base, drop=drop), refinement=refinement,
-                                    ctx=ctx, sensitivity=False, keep_fields=False)
+        tf = solve(scene_at(s, base, drop=drop))
         a, b = _per_drop(tf)
         mean = {k: (None if a[k] is None or b[k] is None else 0.5 * (a[k] + b[k]))
                 for k in a}
-        solo = solve_tension_field_2d(scene_at(s, base, alone=True, drop=drop),
-                                      refinement=refinement,
-                                      ctx=ctx, sensitivity=False, keep_fields=False)
-        rows.append(InteractionRow(float(s), mean["T_I"], mean["T_O"], mean["L_I"],
-                                   mean["L_O"], max(_rel(a[k], b[k]) for k in
-                                                    ("T_I", "L_I", "L_O")), tf.dofs,
-                                   alone=_per_drop(solo)[0],
-                                   alone_loaded=_per_drop(solve_tension_field_2d(
-                                       scene_at(s, loaded, alone=True, drop=drop),
-                                       refinement=refinement, ctx=ctx, sensitivity=False,
-                                       keep_fields=False))[0]))
+        rows.append(InteractionRow(
+            float(s), mean["T_I"], mean["T_O"], mean["L_I"], mean["L_O"],
+            max(_rel(a[k], b[k]) for k in ("T_I", "L_I", "L_O")), tf.dofs,
+            alone=_per_drop(solve(scene_at(s, base, alone=True, drop=drop)))[0],
+            alone_loaded=_per_drop(solve(scene_at(s, loaded, alone=True, drop=drop)))[0]))
     return InteractionTable(rows, single, single_drop_theory(one), refinement,
                             notes=["per-drop values are the mean of the two mirror-image "
                                    "drops; L_I, L_O the mean over directions of the "

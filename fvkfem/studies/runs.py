@@ -164,11 +164,14 @@ def _run_folder(case_text: str, folder: Path, options: dict[str, Any], fresh: bo
             if prior else 0.0}
     write_json(folder / PARTIAL, part)
     cacheable = True
+
+    def run_case(resume: bool) -> dict[str, Any]:
+        return run(case_path, folder, verbose=verbose,
+                   allow_coarse=bool(options.get("allow_coarse", False)), resume=resume)
+
     try:
         try:
-            summary = run(case_path, folder, verbose=verbose,
-                          allow_coarse=bool(options.get("allow_coarse", False)),
-                          resume=prior is not None)
+            summary = run_case(prior is not None)
         except CheckpointMismatch as exc:
             if prior is None:
                 raise
@@ -176,8 +179,7 @@ def _run_folder(case_text: str, folder: Path, options: dict[str, Any], fresh: bo
             t0, started = time.perf_counter(), utc_now()
             part = {"key": key, "started": started, "parts": 1, "wall_s": 0.0}
             write_json(folder / PARTIAL, part)
-            summary = run(case_path, folder, verbose=verbose,
-                          allow_coarse=bool(options.get("allow_coarse", False)))
+            summary = run_case(False)
             summary.setdefault("diagnostics", []).append(
                 f"study run: the interrupted run's checkpoints were refused ({exc}); this "
                 "run started from the beginning")
