@@ -55,6 +55,11 @@ class ResolutionError(NumericalError):
     """The discretisation cannot resolve the predicted features (e.g. wrinkles)."""
 
 
+class BudgetExceeded(NumericalError):
+    """A bounded side computation spent its time budget before it finished (``details``:
+    ``budget_s``, ``spent_s``); the run's main result is not affected."""
+
+
 class Interrupted(BaseException):
     """The run was stopped by a signal (SIGINT: Ctrl-C, SIGTERM: a scheduler or ``kill``).
 

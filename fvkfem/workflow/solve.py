@@ -17,6 +17,8 @@ mesh and the energy gain of wrinkling is an event.
 from __future__ import annotations
 
 import math
+import time
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -25,7 +27,7 @@ from fvkfem.analysis.measure import mode_classifier, sampling_annulus, wrinkle_m
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.case.parameters import PARAMETERS
 from fvkfem.case.scene import Scene
-from fvkfem.errors import ConvergenceError
+from fvkfem.errors import BudgetExceeded, ConvergenceError
 from fvkfem.fem import FvKProblem
 from fvkfem.io.results import RunRecord
 from fvkfem.numerics.arclength import ArclengthState, pseudo_arclength
@@ -132,7 +134,8 @@ def bendability_run(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCont
             e.get("event") == "energy gain" for e in events):
         events.append(energy_gain(P, x, scene, ref, ctx, rec, eps_end,
                                   eps_stable=float(cont["start"]),
-                                  unwrinkled=_last_unwrinkled(ckpt)))
+                                  unwrinkled=_last_unwrinkled(ckpt),
+                                  budget=GainBudget.for_path(steps)))
     iters = [s["iterations"] for s in steps]
     last = steps[-1] if steps else {}
     onset = next((e for e in events if e.get("event") == "onset"), None)
@@ -177,10 +180,11 @@ def _last_unwrinkled(ckpt: Checkpoints, n: int = 2) -> list[tuple[float, np.ndar
 
 class _BranchProgress(Observer):
     """Log lines of the energy gain's march along the unwrinkled branch (its solves run on
-    a context of their own, whose steps are not the path's checkpoints)."""
+    a context of their own, whose steps are not the path's checkpoints); past
+    ``budget.deadline`` the next iteration raises :class:`~fvkfem.errors.BudgetExceeded`."""
 
-    def __init__(self, log, eps_of_D):
-        self.log, self.eps_of_D = log, eps_of_D
+    def __init__(self, log, eps_of_D, budget: "GainBudget | None" = None):
+        self.log, self.eps_of_D, self.budget = log, eps_of_D, budget
 
     def on_step(self, step: Any, x: np.ndarray, state: Any) -> None:
         self.log(f"energy gain: unwrinkled branch at eps^-1 = {self.eps_of_D(step['D']):.4g} "
@@ -190,12 +194,49 @@ class _BranchProgress(Observer):
         if iteration:
             self.log(f"  energy gain: {solver} iteration {iteration}, "
                      f"|R| = {info.get('residual', float('nan')):.3e}")
+        if self.budget is not None:
+            self.budget.check()
+
+
+#: the energy gain's marches along the unwrinkled branch may spend at most this fraction
+#: of the path's own solve time (the sum of its steps' wall times), and at least
+#: ENERGY_GAIN_MIN_BUDGET seconds: the gain is a by-product of the wrinkled state (seen:
+#: two drops 4 R apart, two failed marches of ~3,000 s after a path of ~3,800 s)
+ENERGY_GAIN_BUDGET = 0.5
+ENERGY_GAIN_MIN_BUDGET = 300.0
+
+
+@dataclass
+class GainBudget:
+    """The wall-time budget of the energy gain's marches (seconds, from ``t0``)."""
+
+    seconds: float
+    path_seconds: float
+    t0: float = field(default_factory=time.perf_counter)
+
+    @classmethod
+    def for_path(cls, steps: list[dict]) -> "GainBudget":
+        """max(ENERGY_GAIN_MIN_BUDGET, ENERGY_GAIN_BUDGET × Σ wall_time_s of the path)."""
+        path = float(sum(st.get("wall_time_s") or 0.0 for st in steps))
+        return cls(max(ENERGY_GAIN_MIN_BUDGET, ENERGY_GAIN_BUDGET * path), path)
+
+    @property
+    def spent(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def check(self) -> None:
+        if self.spent > self.seconds:
+            raise BudgetExceeded(
+                f"its time budget of {self.seconds:.0f} s (max({ENERGY_GAIN_MIN_BUDGET:g} s, "
+                f"{ENERGY_GAIN_BUDGET:g} x the path's {self.path_seconds:.0f} s)) was spent "
+                f"after {self.spent:.0f} s", budget_s=self.seconds, spent_s=self.spent)
 
 
 def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
                 ctx: SolverContext, rec: RunRecord, eps_end: float, *,
                 eps_stable: float | None = None,
-                unwrinkled: list[tuple[float, np.ndarray]] | None = None) -> dict:
+                unwrinkled: list[tuple[float, np.ndarray]] | None = None,
+                budget: GainBudget | None = None) -> dict:
     """The wrinkling energy gain at the end of a path: E(wrinkled) − E(axisymmetric).
 
     The axisymmetric (unwrinkled) state at ε⁻¹ = ``eps_end`` is solved on the same mesh,
@@ -216,7 +257,9 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     straight to that march when the path has such a state: its unwrinkled state is the
     path's primary branch continued. If that fails too, the event has
     ``energy_axisymmetric`` None and says why (a diagnostic too): the wrinkled state and
-    its analysis stand, only ΔE is missing.
+    its analysis stand, only ΔE is missing. The marches together spend at most
+    ``budget`` (:class:`GainBudget`, from the path's own time); once it is spent no
+    further march starts, and the event says so.
     """
     if eps_end == scene.bendability:
         axisym = lambda: ref.solutions.at()                       # noqa: E731
@@ -255,10 +298,12 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
             reached = _march_unwrinkled(P, scene, ref, ctx, rec, eps_end, eps_from,
                                         start[1] if start is not None else None,
                                         why if k == 0 else "the march from the later step "
-                                        "did not reach it")
+                                        "did not reach it", budget)
             if not isinstance(reached, Exception):
                 break
             failed.append(f"the march from eps^-1 = {eps_from:.4g}: {reached}")
+            if isinstance(reached, BudgetExceeded):
+                break
         if isinstance(reached, Exception):
             # every march's reason, not only the last one's
             return _no_energy_gain(P, scene, rec, eps_end, e_w, reached if len(failed) == 1
@@ -278,8 +323,8 @@ MARCH_MIN_STEP = 1e-2
 
 def _march_unwrinkled(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,
                       rec: RunRecord, eps_end: float, eps_from: float,
-                      x_from: np.ndarray | None, why: str
-                      ) -> tuple[np.ndarray, int] | ConvergenceError:
+                      x_from: np.ndarray | None, why: str, budget: GainBudget | None = None
+                      ) -> tuple[np.ndarray, int] | ConvergenceError | BudgetExceeded:
     """(x, Newton iterations) of the unwrinkled state at ``eps_end``, followed in D from
     (``eps_from``, ``x_from``; None: solved there from the 1D start), or the error that
     stopped it (see :func:`energy_gain`)."""
@@ -288,7 +333,7 @@ def _march_unwrinkled(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCo
                                   else "") + "in the bending modulus")
     D_from, D_end = scene.D_at(eps_from), scene.D_at(eps_end)
     own = SolverContext(ctx.backend, log=rec.log, observers=[
-        _BranchProgress(rec.log, lambda D: eps_from * D_from / D)])   # D ∝ ε (fixed Y)
+        _BranchProgress(rec.log, lambda D: eps_from * D_from / D, budget)])  # D ∝ ε, fixed Y
     try:
         P.set_param("D", D_from)
         if x_from is not None:
@@ -307,7 +352,7 @@ def _march_unwrinkled(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverCo
                                  first_step=math.log(D_end / D_from) / 12.0, grow=1.5,
                                  min_step=MARCH_MIN_STEP,
                                  max_steps=60, max_iter=12, line_search="residual")
-    except ConvergenceError as exc:
+    except (ConvergenceError, BudgetExceeded) as exc:
         return exc
     # on a mesh without the scene's symmetry the branch followed from below the onset
     # can open onto the wrinkled state (as the path itself can): refuse an end state

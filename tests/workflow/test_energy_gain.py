@@ -150,3 +150,30 @@ def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(
     assert g["energy_axisymmetric"] is None
     assert g["not_computed"].count("the march ended on a wrinkled state") == 2
     assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
+
+
+def test_the_marches_stop_when_their_time_budget_is_spent(direct, direct_run, tmp_path,
+                                                          monkeypatch):
+    """A budget of 0 s (the path's time × 0, floor 0): the first march stops at its first
+    Newton iteration with the budget named, no second march starts, and the run stands
+    (seen: two failed marches of ~3,000 s after a 3,800 s path of two drops 4 R apart)."""
+    monkeypatch.setattr(solve, "ENERGY_GAIN_BUDGET", 0.0)
+    monkeypatch.setattr(solve, "ENERGY_GAIN_MIN_BUDGET", 0.0)
+    s = _run(direct_run, tmp_path, "budget", monkeypatch, fail=1)
+    assert s["status"] == "ok"
+    g = _gain(s)
+    assert g["energy_axisymmetric"] is None
+    assert g["not_computed"].count("time budget of 0 s") == 1
+    log = (tmp_path / "budget" / "run.log").read_text()
+    assert log.count("following the unwrinkled branch from eps^-1") == 1   # one march only
+    assert g["energy_wrinkled"] == _gain(direct)["energy_wrinkled"]
+    assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
+
+
+def test_the_budget_follows_the_path_time():
+    b = solve.GainBudget.for_path([{"wall_time_s": 1000.0}, {"wall_time_s": 3000.0},
+                                   {"wall_time_s": None}])
+    assert b.path_seconds == 4000.0
+    assert b.seconds == solve.ENERGY_GAIN_BUDGET * 4000.0
+    assert solve.GainBudget.for_path([]).seconds == solve.ENERGY_GAIN_MIN_BUDGET
+    b.check()                                   # just started: within the budget
