@@ -1,0 +1,100 @@
+"""The band of stable wrinkle numbers of a drop at the end of a run.
+
+A continuation path ends on whichever wrinkle number its mode changes left it on; at the
+same bendability other numbers can be stable too (seen: one drop alone at (4 R, 0) ends at
+N = 9, the same drop with a neighbour 8 R away at N = 10; ``validation/benchmarks/
+drops_interaction.md``). :func:`run_band` reads a finished run folder (its case and last
+checkpoint), makes the states of N + s wrinkles about one drop from the end state and
+descends each to a stable equilibrium (:func:`fvkfem.analysis.pattern_shift.wrinkle_band`),
+then measures each end state as the pipeline measures a final state
+(:func:`fvkfem.workflow.analyse.analyse_state`). The band is the set of seeded N whose
+descent converged on a stable state that kept N; the preferred N is the one of least
+energy among them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from fvkfem.analysis.measure import sampling_annulus
+from fvkfem.analysis.pattern_shift import wrinkle_band
+from fvkfem.case.loader import load_case
+from fvkfem.case.scene import Scene
+from fvkfem.errors import InputError
+from fvkfem.numerics.context import SolverContext
+from fvkfem.workflow import mesh
+from fvkfem.workflow.analyse import analyse_state
+from fvkfem.workflow.problem import make_problem
+from fvkfem.workflow.reference import reference_predictions
+
+
+def last_checkpoint(run: Path) -> tuple[np.ndarray, float, Path]:
+    """(x, ε⁻¹, file) of the run folder's last checkpoint."""
+    files = sorted((Path(run) / "checkpoints").glob("step_*.npz"))
+    if not files:
+        raise InputError(f"{run}/checkpoints: no checkpoint (a run of a bendability path "
+                         "keeps them)", path="run", value=str(run),
+                         allowed="a run folder of a bendability path")
+    with np.load(files[-1]) as z:
+        x, meta = np.array(z["x"]), json.loads(str(z["meta"]))
+    return x, 10 ** float(meta["state"]["s"]), files[-1]
+
+
+def band_of(rows: Sequence[dict[str, Any]]) -> tuple[list[int], int | None]:
+    """(band, preferred) of :func:`~fvkfem.analysis.pattern_shift.wrinkle_band` rows: the
+    sorted seeded N whose descent converged (a stable state) and kept N, and the N of
+    least energy among those rows (None if the band is empty)."""
+    inside = [r for r in rows if r.get("converged") and r.get("N") == r["seeded N"]
+              and r.get("energy") is not None]
+    band = sorted({int(r["N"]) for r in inside})
+    return band, (int(min(inside, key=lambda r: r["energy"])["N"]) if inside else None)
+
+
+def run_band(run: Path, shifts: Sequence[int], *, drop: int = 0,
+             case: Path | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
+    """The band at the end of the run folder ``run`` (case: ``run/case.yaml`` unless
+    given). Returns ``band`` (sorted N), ``preferred`` (N of least energy in the band),
+    ``path_N`` (the run's own), ``rows`` (per shift: seeded and end N, energy, converged,
+    iterations, inertia, seconds and, for converged rows, ``drop``: T_I, L_I, L_O,
+    amplitude of the analysed end state), ``dofs``, ``eps_inv``, ``checkpoint``."""
+    t0 = time.perf_counter()
+    run = Path(run)
+    scene = Scene.from_case(load_case(case or run / "case.yaml"))
+    ctx = SolverContext(scene.discretization.linear_solver)
+    ref = reference_predictions(scene, ctx)
+    eps_end = float(scene.continuation.get("stop") or scene.bendability)
+    bundle = mesh.build(scene, ref, mesh.plan(scene, ref, eps_inv=eps_end))
+    P = make_problem(scene, bundle, ctx, D=scene.D_at(eps_end))
+    x, eps_ck, path = last_checkpoint(run)
+    if x.size != P.n or not math.isclose(eps_ck, eps_end, rel_tol=1e-6):
+        raise InputError(f"{path}: {x.size} unknowns at eps^-1 = {eps_ck:.6g}; the case's "
+                         f"problem has {P.n} at {eps_end:.6g} (not this case's finished run)",
+                         path="run", value=str(run), allowed="the finished run of the case")
+    center = scene.drop_center(drop)
+    r_lo, r_hi = sampling_annulus(scene, *ref.zone(drop), index=drop)
+    log(f"{P.n} DOFs, {path.name} at eps^-1 = {eps_ck:.6g}; drop {drop} at "
+        f"{tuple(round(c, 3) for c in center)}, circles {r_lo:.3f} .. {r_hi:.3f} R "
+        f"({time.perf_counter() - t0:.0f} s to set up)")
+    rows = wrinkle_band(P, x, ctx, center, np.linspace(r_lo, r_hi, 60), shifts, log=log)
+    L = scene.length_scale
+    for r in rows:
+        xe = r.pop("x", None)
+        if r.get("converged") and xe is not None:
+            d = analyse_state(P, xe, scene, ref, bundle).summary["drops"][drop]
+            w = d.get("wrinkles") or {}
+            r["drop"] = {"T_I": d.get("T_I"), "N": w.get("number"), "L_I": w.get("L_I"),
+                         "L_O": w.get("L_O"), "amplitude": w.get("amplitude")}
+        if r.get("amplitude") is not None:
+            r["amplitude_m"] = float(r["amplitude"]) * L
+    path_N = next((r.get("N") for r in rows if r["shift"] == 0), None)
+    band, preferred = band_of(rows)
+    return {"run": str(run), "checkpoint": path.name, "eps_inv": eps_ck, "dofs": int(P.n),
+            "drop": drop, "center": [float(c) for c in center], "circles": [r_lo, r_hi],
+            "path_N": path_N, "band": band, "preferred": preferred, "rows": rows,
+            "wall_s": time.perf_counter() - t0}

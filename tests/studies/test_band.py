@@ -1,0 +1,42 @@
+"""The band of stable wrinkle numbers at a run's end (fvkfem.studies.band): the rule that
+reads the band and the preferred N from the descents' rows, and the refusals."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fvkfem.errors import InputError
+from fvkfem.studies.band import band_of, last_checkpoint
+
+
+def _row(seeded, N, E, converged=True):
+    return {"seeded N": seeded, "N": N, "energy": E, "converged": converged}
+
+
+def test_band_keeps_converged_states_that_kept_their_number():
+    rows = [_row(9, 9, -1.0), _row(10, 10, -1.2),
+            _row(11, 10, -1.2),                 # slid back to 10: 11 is not stable here
+            _row(8, 8, -2.0, converged=False),  # not a stable state (and lowest energy)
+            _row(12, 12, -1.1)]
+    band, preferred = band_of(rows)
+    assert band == [9, 10, 12]
+    assert preferred == 10
+
+
+def test_empty_band():
+    assert band_of([_row(9, 8, -1.0), _row(10, None, None, converged=False)]) == ([], None)
+
+
+def test_a_run_without_checkpoints_is_refused(tmp_path: Path):
+    with pytest.raises(InputError, match="no checkpoint"):
+        last_checkpoint(tmp_path)
+
+
+def test_last_checkpoint_is_the_last_step(tmp_path: Path):
+    (tmp_path / "checkpoints").mkdir()
+    for k, s in ((1, 2.0), (12, 2.5), (3, 2.2)):
+        np.savez(tmp_path / "checkpoints" / f"step_{k:04d}.npz", x=np.full(3, k),
+                 meta=f'{{"state": {{"s": {s}}}}}')
+    x, eps, f = last_checkpoint(tmp_path)
+    assert f.name == "step_0012.npz" and eps == pytest.approx(10**2.5) and x[0] == 12
