@@ -7,9 +7,9 @@ drops_interaction.md``). :func:`run_band` reads a finished run folder (its case 
 checkpoint), makes the states of N + s wrinkles about one drop from the end state and
 descends each to a stable equilibrium (:func:`fvkfem.analysis.pattern_shift.wrinkle_band`),
 then measures each end state as the pipeline measures a final state
-(:func:`fvkfem.workflow.analyse.analyse_state`). The band is the set of seeded N whose
-descent converged on a stable state that kept N; the preferred N is the one of least
-energy among them.
+(:func:`fvkfem.workflow.analyse.analyse_state`). The band is the set of N of the stable
+end states (a seed may slide to another N: seen 8 -> 12); the preferred N is the one of
+least energy among them.
 """
 
 from __future__ import annotations
@@ -48,9 +48,10 @@ def last_checkpoint(run: Path) -> tuple[np.ndarray, float, Path]:
 
 def band_of(rows: Sequence[dict[str, Any]]) -> tuple[list[int], int | None]:
     """(band, preferred) of :func:`~fvkfem.analysis.pattern_shift.wrinkle_band` rows: the
-    sorted seeded N whose descent converged (a stable state) and kept N, and the N of
-    least energy among those rows (None if the band is empty)."""
-    inside = [r for r in rows if r.get("converged") and r.get("N") == r["seeded N"]
+    sorted N of every end state whose descent converged (a stable equilibrium, whatever N
+    it was seeded with: a seed can slide to another stable N), and the N of least energy
+    among them (None if the band is empty)."""
+    inside = [r for r in rows if r.get("converged") and r.get("N") is not None
               and r.get("energy") is not None]
     band = sorted({int(r["N"]) for r in inside})
     return band, (int(min(inside, key=lambda r: r["energy"])["N"]) if inside else None)

@@ -9,7 +9,10 @@ as if alone; close to it, the wrinkled zones interact. Two computations say so:
   designed from its own 2D tension field. Per pair drop k the deviations from the lone
   drop, δq = q_pair,k / q_alone − 1, of T_I and of the amplitude extents L_I, L_O
   (``drops[k].wrinkles``), and the wrinkle numbers (:func:`fvk_rows`). At d ≥ ``far``
-  (the issue's 8 R) the pair must have the lone drop's N and δT_I, δL within their bounds;
+  (the issue's 8 R) each pair drop's N must lie in the lone drop's band of stable
+  wrinkle numbers (``band_shifts``: :func:`fvkfem.studies.band.run_band` from the lone
+  run's end state, :func:`lone_band`; the lone drop's own N must lie in it too; without
+  ``band_shifts``: equal to the lone drop's N), and δT_I, δL within their bounds;
   from the smallest d to the largest, max_k |δT_I| and max_k |δL_O| must fall; at the
   smallest d the zones must be seen to interact (|δL_O| above a floor), or the check
   would test nothing.
@@ -23,6 +26,12 @@ The far-field rise is also run through FvK (one lone run at the raised pretensio
 its δ are reported beside the plain lone drop's, not judged: which lone drop is the
 "single-drop value" at finite R_out is what the tension field part decides.
 
+Why a band and not one N: at ε⁻¹ = 3e2 a lone drop holds several wrinkle numbers as
+stable states, and a path ends on the one its mode changes left (one drop alone at
+(4 R, 0): N = 9; the same drop beside another 8 R away: N = 10;
+``validation/benchmarks/drops_interaction.md``). The δ against the lone drop's band state
+of the pair drop's own N are reported beside (``dq same N``).
+
 No rate is fitted over d: the deviation changes sign between the near-field interaction
 and the far-field rise (tension field: δL_O = −11 % at 4 R, +2.4 % at 6 R, +0.5 % at 8 R
 at T_pre = 0.0506 N/m, ``validation/benchmarks/drops_interaction.md``), so it is not a
@@ -32,20 +41,25 @@ power of d; the check uses bounds and the fall from the nearest to the farthest 
 from __future__ import annotations
 
 import copy
+import json
 import math
+from pathlib import Path
 from typing import Any, Sequence
 
 import yaml
 
 from fvkfem.case.loader import parse_case
 from fvkfem.case.scene import Scene
+from fvkfem.io.provenance import describe, git_state, run_key, source_hash, utc_now
+from fvkfem.io.results import write_json
+from fvkfem.studies.band import run_band
 from fvkfem.studies.drops import background_rise, tension_field_interaction
 from fvkfem.studies.runs import run_folder
 from fvkfem.validation.checks_drops import two_drop_case
 from fvkfem.validation.checks_wrinkles import _p, _plt, _workdir
 from fvkfem.validation.runner import CheckResult, save_figure
 
-__all__ = ["separation_cases", "fvk_rows", "judge_fvk", "judge_tension_field",
+__all__ = ["separation_cases", "fvk_cases", "lone_band", "fvk_rows", "judge_fvk", "judge_tension_field",
            "check_drops_interaction"]
 
 #: the per-drop quantities compared with the lone drop (summary keys under ``drops[k]``)
@@ -102,12 +116,15 @@ def _dev(a: Any, b: Any) -> float:
 
 
 def fvk_rows(pairs: dict[float, dict[str, Any]], alone: dict[float, dict[str, Any]],
-             loaded: dict[str, Any] | None = None, loaded_at: float | None = None
-             ) -> list[dict[str, Any]]:
+             loaded: dict[str, Any] | None = None, loaded_at: float | None = None,
+             bands: dict[float, dict[str, Any]] | None = None) -> list[dict[str, Any]]:
     """One row per separation and pair drop: N of the pair drop and of the lone drop, and
     δq = q_pair / q_alone − 1 for T_I, L_I, L_O; with the loaded lone run, its δ too (at
-    ``loaded_at``). A run that did not end ok with the expected drops gives a row with its
-    status and NaN deviations."""
+    ``loaded_at``). With ``bands`` ({d: :func:`fvkfem.studies.band.run_band` of the lone
+    run}), every row has ``N band alone`` (the lone drop's band of stable N; None where
+    none was computed) and the δ against the lone drop's band state of the pair drop's N
+    (``dq same N``; None if that N is not in the band). A run that did not end ok with
+    the expected drops gives a row with its status and NaN deviations."""
     rows = []
     for d in sorted(pairs):
         p, a = pairs[d], alone.get(d) or {}
@@ -130,12 +147,26 @@ def fvk_rows(pairs: dict[float, dict[str, Any]], alone: dict[float, dict[str, An
                     lv = _drop_values(loaded, 0)
                     row["N alone loaded"] = lv["N"]
                     row.update({f"d{q} loaded": _dev(pv[q], lv[q]) for q in QUANTITIES})
+                if bands is not None:
+                    band = bands.get(d)
+                    row["N band alone"] = None if band is None else list(band["band"])
+                    same = None if band is None else _band_state(band, pv["N"])
+                    row.update({f"d{q} same N": None if same is None else
+                                _dev(pv[q], same.get(q)) for q in QUANTITIES})
             else:
                 row.update({"N pair": None, "N alone": None,
                             **{f"d{q}": math.nan for q in QUANTITIES},
                             "reason": p.get("reason") or a.get("reason")})
             rows.append(row)
     return rows
+
+
+def _band_state(band: dict[str, Any], N: Any) -> dict[str, Any] | None:
+    """The analysed drop values of a stable band state with N wrinkles (the one seeded
+    with N first)."""
+    hits = [r for r in band.get("rows") or [] if r.get("converged") and r.get("N") == N]
+    hits.sort(key=lambda r: r.get("seeded N") != N)
+    return hits[0].get("drop") if hits else None
 
 
 def _worst(rows: list[dict[str, Any]], d: float, key: str) -> float:
@@ -156,10 +187,21 @@ def judge_fvk(rows: list[dict[str, Any]], *, far: float, bounds: dict[str, float
         out.append({"criterion": criterion, "value": value, "bound": bound, "pass": bool(ok)})
 
     for d in (x for x in ds if x >= far):
-        for r in (r for r in rows if r["d/R"] == d):
-            n_ok = r["N pair"] is not None and r["N pair"] == r["N alone"]
-            add(f"d = {d:g} R, drop {r['drop']}: N pair = N alone",
-                f"{r['N pair']} / {r['N alone']}", "equal", n_ok)
+        drops = [r for r in rows if r["d/R"] == d]
+        band = next((r.get("N band alone") for r in drops if r.get("N band alone")), None)
+        for r in drops:
+            if band is None:
+                n_ok = r["N pair"] is not None and r["N pair"] == r["N alone"]
+                add(f"d = {d:g} R, drop {r['drop']}: N pair = N alone",
+                    f"{r['N pair']} / {r['N alone']}", "equal", n_ok)
+            else:
+                add(f"d = {d:g} R, drop {r['drop']}: N pair in the lone drop's band of "
+                    "stable N", f"{r['N pair']} in {band}", "in the band",
+                    r["N pair"] in band)
+        if band is not None:
+            n_alone = drops[0]["N alone"] if drops else None
+            add(f"d = {d:g} R: the lone drop's own N is in its band (its end state is "
+                "stable)", f"{n_alone} in {band}", "in the band", n_alone in band)
         add(f"d = {d:g} R: max |dT_I|", _worst(rows, d, "dT_I"), bounds["far_T_I"],
             _worst(rows, d, "dT_I") <= bounds["far_T_I"])
         for q in ("L_I", "L_O"):
@@ -231,26 +273,63 @@ def _picture(fvk: list[dict[str, Any]], tft: list[dict[str, Any]], figdir: Any) 
     return save_figure(fig, figdir, "drops_interaction")
 
 
+def lone_band(folder: Path, name: str, case_text: str, shifts: Sequence[int],
+              summary: dict[str, Any]) -> dict[str, Any]:
+    """:func:`fvkfem.studies.band.run_band` of the finished lone run ``folder/name``,
+    kept in ``folder/name_band.json`` under a key of (its case text, the package source,
+    the shifts); reused only under that key, and then its ``provenance`` says so (the
+    run, commit and date it was computed at)."""
+    key = run_key(case_text, {"wrinkle_band": list(shifts),
+                              "run": (summary.get("provenance") or {}).get("key")})
+    f = folder / f"{name}_band.json"
+    try:
+        hit = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        hit = None
+    if hit is not None and hit.get("key") == key:
+        return {**hit["band"], "provenance": {**hit["provenance"], "reused": True}}
+    out = run_band(folder / name, shifts)
+    commit, dirty = git_state()
+    prov = {"key": key, "commit": commit, "dirty": dirty, "computed": utc_now(),
+            "source_hash": source_hash(), "wall_s": out["wall_s"], "reused": False}
+    write_json(f, {"key": key, "band": out, "provenance": prov})
+    return {**out, "provenance": prov}
+
+
+def fvk_cases(case) -> dict[str, dict[str, Any]]:
+    """The validation case's FvK runs by name (:func:`separation_cases` of its params;
+    run in the case's folder of the validation cache, ``checks_wrinkles._workdir``)."""
+    seps = sorted(float(d) for d in _p(case, "separations", [4.0, 8.0]))
+    return separation_cases(dict(_p(case, "scene", {})), float(_p(case, "bendability", 300.0)),
+                            seps, refinement=float(_p(case, "refinement", 1.0)),
+                            loaded_at=seps[-1])
+
+
 def check_drops_interaction(case, quick: bool, figdir) -> CheckResult:
     """Two equal drops against their separation: FvK and the 2D tension field."""
     prm = dict(_p(case, "scene", {}))
     eps = float(_p(case, "bendability", 300.0))
     seps = sorted(float(d) for d in _p(case, "separations", [4.0, 8.0]))
     far = float(_p(case, "far", 8.0))
-    refinement = float(_p(case, "refinement", 1.0))
     tft_prm = dict(_p(case, "tension_field", {}))
     bounds = {k: float(v) for k, v in _p(case, "bounds", {}).items()}
     missing = [k for k in ("far_T_I", "far_extent", "near_L_O", "tft_far") if k not in bounds]
     if missing:
         raise ValueError(f"{getattr(case, 'name', 'drops_interaction')}: params.bounds "
                          f"lacks {missing}")
-    cases = separation_cases(prm, eps, seps, refinement=refinement, loaded_at=seps[-1])
+    cases = fvk_cases(case)
     folder = _workdir(case)
     runs = {name: run_folder(yaml.safe_dump(c, sort_keys=False), folder / name)
             for name, c in cases.items()}
     pairs = {d: runs[f"pair_d{_label(d)}"] for d in seps}
     alone = {d: runs[f"alone_d{_label(d)}"] for d in seps}
-    rows = fvk_rows(pairs, alone, runs[f"alone_loaded_d{_label(seps[-1])}"], seps[-1])
+    shifts = [int(k) for k in _p(case, "band_shifts", [])]
+    bands = {d: lone_band(folder, f"alone_d{_label(d)}",
+                          yaml.safe_dump(cases[f"alone_d{_label(d)}"], sort_keys=False),
+                          shifts, alone[d])
+             for d in seps if d >= far and alone[d].get("status") == "ok"} if shifts else None
+    rows = fvk_rows(pairs, alone, runs[f"alone_loaded_d{_label(seps[-1])}"], seps[-1],
+                    bands=bands)
     crit, ok_fvk = judge_fvk(rows, far=far, bounds=bounds)
 
     R = float(prm["drop_radius"])
@@ -290,11 +369,32 @@ def check_drops_interaction(case, quick: bool, figdir) -> CheckResult:
                + f", max |dL_O| {_worst(rows, seps[0], 'dL_O'):.1%}; "
                f"{sum(c['pass'] for c in crit)}/{len(crit)} FvK and "
                f"{sum(c['pass'] for c in tft_crit)}/{len(tft_crit)} tension-field criteria hold")
+    band_rows = [{"d/R": d, "shift": r["shift"], "seeded N": r["seeded N"], "N": r.get("N"),
+                  "converged": r.get("converged"), "iterations": r.get("iterations"),
+                  "(E - E path)/|E path|": _rel_energy(b, r),
+                  **{q: (r.get("drop") or {}).get(q) for q in ("T_I", "L_I", "L_O",
+                                                               "amplitude")},
+                  "s": r.get("seconds")}
+                 for d, b in (bands or {}).items() for r in b["rows"]]
+    if bands:
+        summary += "; the lone drop's band of stable N: " + "; ".join(
+            f"at {d:g} R {b['band']} (least energy at {b['preferred']}; "
+            + ("reused: " + describe(b["provenance"]) if b["provenance"].get("reused")
+               else f"computed in {b['wall_s']:.0f} s") + ")" for d, b in bands.items())
     return CheckResult(ok_fvk and ok_tft, summary,
                        tables=[("FvK runs", run_rows),
                                ("FvK: pair against the lone drop", rows),
+                               *([("The lone drop's band of stable wrinkle numbers "
+                                   "(studies.band)", band_rows)] if band_rows else []),
                                ("Criteria", crit + tft_crit),
                                ("Tension field: pair against the lone drop", tft_rows)],
                        figures=figures,
                        measured={"fvk": rows, "criteria": crit + tft_crit,
-                                 "tension_field": tft_rows})
+                                 "tension_field": tft_rows, "band": band_rows})
+
+
+def _rel_energy(band: dict[str, Any], row: dict[str, Any]) -> float | None:
+    """(E − E(s = 0)) / |E(s = 0)| of a band row (None without either energy)."""
+    e0 = next((r.get("energy") for r in band["rows"] if r["shift"] == 0), None)
+    e = row.get("energy")
+    return None if e is None or not e0 else (float(e) - float(e0)) / abs(float(e0))

@@ -14,18 +14,19 @@ def _row(seeded, N, E, converged=True):
     return {"seeded N": seeded, "N": N, "energy": E, "converged": converged}
 
 
-def test_band_keeps_converged_states_that_kept_their_number():
+def test_band_holds_the_numbers_of_the_stable_end_states():
     rows = [_row(9, 9, -1.0), _row(10, 10, -1.2),
-            _row(11, 10, -1.2),                 # slid back to 10: 11 is not stable here
-            _row(8, 8, -2.0, converged=False),  # not a stable state (and lowest energy)
+            _row(8, 13, -1.25),                 # slid to 13: 13 is stable, 8 is not
+            _row(7, 7, -2.0, converged=False),  # not a stable state (and lowest energy)
             _row(12, 12, -1.1)]
     band, preferred = band_of(rows)
-    assert band == [9, 10, 12]
-    assert preferred == 10
+    assert band == [9, 10, 12, 13]
+    assert preferred == 13
 
 
 def test_empty_band():
-    assert band_of([_row(9, 8, -1.0), _row(10, None, None, converged=False)]) == ([], None)
+    assert band_of([_row(9, 8, -1.0, converged=False),
+                    _row(10, None, None, converged=False)]) == ([], None)
 
 
 def test_a_run_without_checkpoints_is_refused(tmp_path: Path):

@@ -111,6 +111,46 @@ def test_a_failed_or_unwrinkled_run_fails_the_judge():
     assert not ok and any("d >= 8" in c["criterion"] for c in crit)
 
 
+def _band(band_N, path_N=10, values=None):
+    """A run_band result: rows seeded with each N of ``band_N`` that kept it (and one
+    that slid away), analysed drop values ``values`` (default: the lone drop's)."""
+    n, t, li, lo = ALONE
+    v = values or {"T_I": t, "L_I": li, "L_O": lo}
+    rows = [{"shift": N - path_N, "seeded N": N, "N": N, "converged": True,
+             "energy": -1.0 - 0.01 * N, "drop": {**v, "N": N}} for N in band_N]
+    rows.append({"shift": 5, "seeded N": path_N + 5, "N": path_N, "converged": True,
+                 "energy": -1.0, "drop": {**v, "N": path_N}})
+    return {"band": sorted(band_N), "preferred": max(band_N), "rows": rows,
+            "wall_s": 1.0, "provenance": {"reused": False}}
+
+
+@pytest.mark.parametrize("far_N, band_N, ok", [
+    (11, [9, 10, 11], True),     # another N than the lone path's, but in its band
+    (12, [9, 10, 11], False),    # outside the band
+    (10, [11, 12], False),       # the lone drop's own N (10) is not in its band
+])
+def test_with_a_band_the_pair_N_must_lie_in_it(far_N, band_N, ok):
+    pairs, alone = _pairs(far_N=far_N)
+    rows = ci.fvk_rows(pairs, alone, bands={8.0: _band(band_N)})
+    assert all(list(r) == list(rows[0]) for r in rows)
+    assert all(r["N band alone"] is None for r in rows if r["d/R"] == 4.0)
+    crit, passed = ci.judge_fvk(rows, far=8.0, bounds=BOUNDS)
+    assert passed is ok, crit
+    assert not any("N pair = N alone" in c["criterion"] for c in crit)
+    assert any("band of stable N" in c["criterion"] for c in crit)
+
+
+def test_same_N_deviations_come_from_the_band_state_of_the_pair_N():
+    pairs, alone = _pairs(far_N=11)
+    n, t, li, lo = ALONE
+    band = _band([9, 10, 11], values={"T_I": t * 1.002, "L_I": li, "L_O": lo * 0.9})
+    far = [r for r in ci.fvk_rows(pairs, alone, bands={8.0: band}) if r["d/R"] == 8.0]
+    assert all(r["dT_I same N"] == pytest.approx(1.004 / 1.002 - 1) for r in far)
+    assert all(r["dL_O same N"] == pytest.approx(1.036 / 0.9 - 1) for r in far)
+    far = [r for r in ci.fvk_rows(*_pairs(far_N=12), bands={8.0: band}) if r["d/R"] == 8.0]
+    assert all(r["dT_I same N"] is None for r in far)      # 12 is not in the band
+
+
 def _row(d, pair, loaded):
     q = dict(zip(("T_I", "L_I", "L_O"), pair))
     return InteractionRow(d, q["T_I"], q["T_I"], q["L_I"], q["L_O"], 1e-3, 100,
@@ -150,9 +190,22 @@ def test_check_runs_every_case_and_fails_on_missing_bounds(case, tmp_path, monke
                               for d in (4.0, 6.0, 8.0, 12.0)], {}, {}, 0.5)
     monkeypatch.setattr(ci, "run_folder", fake_run)
     monkeypatch.setattr(ci, "tension_field_interaction", lambda *a, **k: table)
+    bands = []
+
+    def fake_band(folder, shifts):
+        bands.append((folder.name, list(shifts)))
+        return _band([9, 10, 11])
+    monkeypatch.setattr(ci, "run_band", fake_band)
     res = ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig")
     assert sorted(calls) == sorted(served) and res.passed, res.measured["criteria"]
     assert res.figures and res.figures[0].stat().st_size > 0
+    # the band of the lone drop at d >= far, with the case's shifts, computed once and
+    # then reused from its cache file (and said to be reused)
+    assert bands == [("alone_d8", list(case.params["band_shifts"]))]
+    assert "computed in" in res.summary and res.measured["band"]
+    calls.clear()
+    res = ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig")
+    assert len(bands) == 1 and "reused: run" in res.summary
     served["pair_d8"] = _pairs(far_N=12)[0][8.0]
     calls.clear()
     assert not ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig").passed
