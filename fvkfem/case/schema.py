@@ -470,6 +470,10 @@ def consistency_problems(case: Case) -> list[Problem]:
             out.append(Problem("discretization.sector", disc.sector,
                                "none or auto: a sector needs no drop or one centred "
                                "drop"))
+    if disc.element != "morley" and disc.sector not in ("none", "auto"):
+        out.append(Problem("discretization.sector", disc.sector,
+                           f"none or auto with element {disc.element} (cyclic sectors are "
+                           "implemented for the Morley element only; or element: morley)"))
     if disc.sector == "preferred":
         scan_geometry = axi and (len(case.drops) == 1 or (not case.drops and R_in is not None))
         if not scan_geometry:

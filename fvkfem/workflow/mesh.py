@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 from typing import Callable
 
 from fvkfem.case.scene import Scene
-from fvkfem.errors import ResolutionError
+from fvkfem.errors import InputError, ResolutionError
 from fvkfem.geometry import (MeshBundle, MeshEstimate, MeshSpec, Ring, available_memory,
                              build_mesh, check_mesh, default_spec, estimate, fit_layers,
                              geometry_from_scene, memory_estimate)
@@ -40,7 +40,9 @@ def sector_angle(scene: Scene, ref: Reference) -> float | None:
     ``auto``: one wavelength of the critical mode of the axisymmetric state (1D Fourier
     stability at the end of the path), 360/m_c degrees; the sector then admits the
     wavenumbers m_c, 2 m_c, ... only (say so in the summary). Full sheet when the
-    axisymmetric state is stable (no critical m).
+    axisymmetric state is stable (no critical m). Cyclic sectors exist for the Morley
+    element only: ``auto`` that resolves to a sector with another element is refused
+    (InputError) before the mesh is made (an angle is refused by the case schema).
     """
     s = scene.sector
     if s in (None, "none"):
@@ -49,6 +51,13 @@ def sector_angle(scene: Scene, ref: Reference) -> float | None:
         m = ref.critical_m
         if not m or m < 3:
             return None
+        element = scene.discretization.element
+        if element != "morley":
+            raise InputError(
+                f"discretization.sector: auto resolves to a sector of 360/{m} deg here "
+                f"(critical m = {m}), but cyclic sectors are implemented for the Morley "
+                f"element only (element: {element})", path="discretization.sector",
+                value="auto", allowed="none with element argyris or hhj, or element: morley")
         return 360.0 / m
     return float(s)
 

@@ -104,3 +104,21 @@ def test_cache_hit_works_without_gmsh(tmp_path, monkeypatch):
     assert b.source == "cache" and (a.mesh.p == b.mesh.p).all()
     with pytest.raises(GmshImportError, match="libGL.so.1"):
         build_mesh(geom, spec.refined(1.5), cache_dir=tmp_path)
+
+
+def test_sector_auto_with_a_non_morley_element_is_refused_before_meshing():
+    """Cyclic sectors exist for Morley only: auto resolving to one with Argyris or HHJ is
+    an input error naming the key (it was an internal error in the setup), and auto on a
+    stable scene (no critical m) stays the full sheet for any element."""
+    from types import SimpleNamespace as NS   # as the tests above
+
+    from fvkfem.workflow.mesh import sector_angle   # the workflow layer, this test only
+
+    def scene(element):
+        return NS(sector="auto", discretization=NS(element=element))
+    assert sector_angle(scene("morley"), NS(critical_m=23)) == pytest.approx(360 / 23)
+    for element in ("argyris", "hhj"):
+        with pytest.raises(InputError, match="Morley element only") as exc:
+            sector_angle(scene(element), NS(critical_m=23))
+        assert exc.value.path == "discretization.sector"
+        assert sector_angle(scene(element), NS(critical_m=None)) is None
