@@ -383,6 +383,9 @@ RULES: list[tuple[str, str]] = [
     ("discretization.sector", "preferred needs one centred drop, or an annulus without "
                               "drops, and the 2D FvK model (not model.axisymmetric or "
                               "model.tension_field)"),
+    ("discretization.sector", "an angle or preferred needs element morley (cyclic "
+                              "sectors exist for Morley only; auto that resolves to a "
+                              "sector with argyris or hhj is refused before meshing)"),
     ("discretization.h_*", "mesh sizes < sheet.radius"),
     ("model.axisymmetric", "true needs an axisymmetric geometry (no drop or one drop "
                            f"centred within {CENTRE_TOL:g} R_out)"),
