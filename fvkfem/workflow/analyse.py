@@ -30,6 +30,7 @@ import numpy as np
 
 from fvkfem.analysis.measure import sampling_annulus
 from fvkfem.analysis.profiles import binned_profile, one_sided_value, outer_slope, polar_fields
+from fvkfem.analysis.resolution import amplitude_error, elements_per_wavelength
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.analysis.tension_field import stress_extent
 from fvkfem.analysis.wrinkles import AzimuthalSpectrum, analyse_wrinkles, azimuthal_spectrum
@@ -174,6 +175,9 @@ def analyse_drop(problem: FvKProblem, x: np.ndarray, scene: Scene, ref: Referenc
     out["wrinkles"] = wr
     profiles.update(wprof)
     diags += wdiags
+    note = _amplitude_resolution(wr, problem, scene, center)
+    if note:
+        diags.append(note if scene.n_drops == 1 else f"drops[{k}]: {note}")
     out["errors"] = _errors(out, dref.theory, ref.theory.get("axisym_fvk") if k == 0 else None,
                             None)
     out["reference"] = drop_reference_summary(scene, ref, k)
@@ -307,6 +311,9 @@ def analyse_sheet(problem: FvKProblem, x: np.ndarray, scene: Scene, ref: Referen
     wr, spec, diags, wprof = _wrinkles(wfun, scene, ref, 0, [], w0)
     out["wrinkles"] = wr
     profiles.update(wprof)
+    note = _amplitude_resolution(wr, problem, scene, (0.0, 0.0))
+    if note:
+        diags.append(note)
     w_c = None if scene.is_annulus else w0 * L
     out["errors"] = _errors({**out, "center_deflection": w_c}, ref.theory.get("leading_order"),
                             ref.theory.get("axisym_fvk"), ref.theory.get("tension_field"))
@@ -366,6 +373,33 @@ def _wrinkles(wfun, scene: Scene, ref: Reference, k: int, exclude: list, w0: flo
            "amplitude_over_mean_deflection": wr.amplitude / scale}
     prof = dict(r_wrinkle=wr.r * L, amplitude=wr.amplitude_profile * L, rms=wr.rms_profile * L)
     return out, spec, diags, prof
+
+
+#: the expected amplitude error above which a run says so in a diagnostic
+AMPLITUDE_ERROR_NOTE = 0.03
+
+
+def _amplitude_resolution(wr: dict | None, problem: FvKProblem, scene: Scene,
+                          center) -> str | None:
+    """Add ``elements_per_wavelength`` (of the mesh over the measured wrinkled zone) and
+    ``amplitude_error_estimate`` (the element's measured law, or None) to the wrinkle
+    result ``wr``; the diagnostic when the estimate exceeds AMPLITUDE_ERROR_NOTE."""
+    if wr is None:
+        return None
+    L = scene.length_scale
+    n = elements_per_wavelength(problem.mesh.p, problem.mesh.t, center, wr["L_I"] / L,
+                                wr["L_O"] / L, wr["number"])
+    element = scene.discretization.element
+    est = amplitude_error(element, n)
+    wr["elements_per_wavelength"] = n
+    wr["amplitude_error_estimate"] = est
+    if est is None or est["relative"] <= AMPLITUDE_ERROR_NOTE:
+        return None
+    where = "" if est["inside_measured_range"] else ", outside the n it was measured over"
+    return (f"wrinkle amplitude: about {100 * est['relative']:+.0f} % discretisation error "
+            f"expected at {n:.3g} elements per wavelength ({element}: A(n)/A(inf) - 1 = "
+            f"{est['law']} measured on {est['scene']}{where}; {est['source']}); a finer "
+            "wrinkle zone (discretization.h_wrinkle or refinement) lowers it")
 
 
 def hoop_residual(profiles, zone: tuple[float | None, float | None], axisym, scene: Scene,
