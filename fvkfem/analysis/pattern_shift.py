@@ -14,9 +14,11 @@ numbers are reached from the path's own end state x (N wrinkles) instead:
 
    the harmonics below k_min (the mean and the off-centre asymmetry) untouched;
 3. project δw (bilinear in (r, θ) between the circles, zero outside the annulus) on the
-   plate element's space by L² projection and add it to w; u is kept;
-4. descend the energy from there (:func:`fvkfem.numerics.descent.minimize_energy`,
-   which stops only on a stable equilibrium: K positive definite).
+   plate element's space by L² projection and add it to w; u is kept (with relations
+   between DOFs, as Argyris's, the slave DOFs then follow the masters: the state stays
+   admissible, the projection is then not exactly the L² one);
+4. descend the energy from there (:func:`fvkfem.numerics.descent.descend`, the path's
+   own descent, which stops only on a stable equilibrium: K positive definite).
 
 The end states' wrinkle numbers and energies then say which N are stable at this
 bendability (a band) and which has the least energy. ``s = 0`` relaxes x itself: the
@@ -31,8 +33,8 @@ from typing import Any, Sequence
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
-from fvkfem.errors import ConvergenceError, NumericalError
-from fvkfem.numerics.descent import minimize_energy
+from fvkfem.errors import InputError, NumericalError
+from fvkfem.numerics.descent import descend
 
 from .measure import wrinkle_measure
 from .sampling import state_sampler
@@ -52,9 +54,12 @@ def shift_harmonics(W: np.ndarray, shift: int, k_min: int) -> np.ndarray:
                          "(< 1): raise k_min")
     C = np.fft.rfft(W, axis=1)
     D = np.zeros_like(C)
-    k = np.arange(k_min, kmax + 1 - max(shift, 0))       # targets stay below Nyquist
+    # sources and targets strictly below Nyquist (irfft halves a Nyquist bin and drops
+    # its sine part); the harmonics a positive shift would push there are removed
+    top = kmax if n % 2 else kmax - 1
+    k = np.arange(k_min, top + 1 - max(shift, 0))
     D[:, k + shift] += C[:, k] * (k / (k + shift))
-    D[:, k_min:] -= C[:, k_min:]
+    D[:, k_min:top + 1] -= C[:, k_min:top + 1]
     return np.fft.irfft(D, n=n, axis=1)
 
 
@@ -62,9 +67,24 @@ def taper(r: np.ndarray, r_lo: float, r_hi: float, frac: float = 0.1) -> np.ndar
     """1 inside [r_lo, r_hi] but for cosine ramps over ``frac`` of the span at both ends,
     0 at r_lo and r_hi: the increment fades into the unchanged sheet."""
     r = np.asarray(r, float)
+    if not r_hi > r_lo:
+        raise ValueError(f"taper: empty annulus {r_lo} .. {r_hi}")
     w = frac * (r_hi - r_lo)
     t = np.clip(np.minimum(r - r_lo, r_hi - r) / w, 0.0, 1.0)
     return 0.5 - 0.5 * np.cos(np.pi * t)
+
+
+def _check_problem(problem: Any) -> None:
+    if getattr(problem, "saddle_point", False) or getattr(problem, "Ns", 0):
+        raise InputError("a state of another wrinkle number needs a w-only element (Morley, "
+                         "Argyris): HHJ's moments would not follow the new w",
+                         path="discretization.element", value="hhj",
+                         allowed="morley | argyris")
+    if getattr(problem, "periodic", None) is not None:
+        raise InputError("a cyclic sector holds only multiples of its own wavenumber: "
+                         "another wrinkle number needs the full sheet",
+                         path="discretization.sector", value=problem.periodic.angle,
+                         allowed="none")
 
 
 def shifted_state(problem: Any, x: np.ndarray, center: Sequence[float], r_lo: float,
@@ -74,12 +94,7 @@ def shifted_state(problem: Any, x: np.ndarray, center: Sequence[float], r_lo: fl
     annulus r_lo <= r <= r_hi (module docstring, steps 1-3). Needs a plate element whose
     w-space has an L² projection (Morley, Argyris); an HHJ state's moments would not
     follow w."""
-    if getattr(problem, "saddle_point", False) or getattr(problem, "Ns", 0):
-        raise NotImplementedError("shifted_state: w-only elements (Morley, Argyris); HHJ's "
-                                  "moments would not follow the new w")
-    if getattr(problem, "periodic", None) is not None:
-        raise ValueError("shifted_state: a cyclic sector holds only multiples of its own "
-                         "wavenumber; run the full sheet")
+    _check_problem(problem)
     cx, cy = (float(c) for c in center)
     r = np.linspace(r_lo, r_hi, n_r)
     th = 2 * np.pi * np.arange(n_theta) / n_theta
@@ -108,6 +123,7 @@ def wrinkle_band(problem: Any, x: np.ndarray, ctx: Any, center: Sequence[float],
     """For each shift s: the state of N + s wrinkles relaxed to a minimum (module
     docstring). Rows: shift, seeded N, end N and amplitude, energy, converged, descent
     iterations, inertia, seconds (failures are rows too, with their reason)."""
+    _check_problem(problem)
     radii = np.asarray(radii, float)
     measure = wrinkle_measure(problem, center, radii)
     N0, _ = measure(x)
@@ -123,14 +139,14 @@ def wrinkle_band(problem: Any, x: np.ndarray, ctx: Any, center: Sequence[float],
                                k_min=km)
             row["seed N"], row["seed amplitude"] = measure(xs)
             row["seed energy"] = problem.energy(xs)
-            res = minimize_energy(problem, xs, ctx, max_iter=max_iter)
+            res = descend(problem, xs, ctx, max_iter=max_iter)
             xe = res.x
             row.update(converged=True, iterations=res.iterations, inertia=res.inertia,
                        residual=res.residual_norm)
-        except ConvergenceError as exc:
-            xe = exc.details.get("x")
-            row.update(converged=False, iterations=exc.details.get("iterations"),
-                       reason=str(exc))
+        except (NumericalError, ValueError) as exc:   # a seed that fails is a row too
+            xe = exc.details.get("x") if isinstance(exc, NumericalError) else None
+            row.update(converged=False, reason=f"{type(exc).__name__}: {exc}",
+                       iterations=getattr(exc, "iterations", None))
         if xe is not None:
             row["N"], row["amplitude"] = measure(xe)
             row["energy"] = problem.energy(xe)

@@ -383,9 +383,10 @@ RULES: list[tuple[str, str]] = [
     ("discretization.sector", "preferred needs one centred drop, or an annulus without "
                               "drops, and the 2D FvK model (not model.axisymmetric or "
                               "model.tension_field)"),
-    ("discretization.sector", "an angle or preferred needs element morley (cyclic "
-                              "sectors exist for Morley only; auto that resolves to a "
-                              "sector with argyris or hhj is refused before meshing)"),
+    ("discretization.sector", "an angle or preferred needs element morley in the 2D FvK "
+                              "model (cyclic sectors exist for Morley only; auto that "
+                              "resolves to a sector with argyris or hhj is refused before "
+                              "meshing)"),
     ("discretization.h_*", "mesh sizes < sheet.radius"),
     ("model.axisymmetric", "true needs an axisymmetric geometry (no drop or one drop "
                            f"centred within {CENTRE_TOL:g} R_out)"),
@@ -473,7 +474,8 @@ def consistency_problems(case: Case) -> list[Problem]:
             out.append(Problem("discretization.sector", disc.sector,
                                "none or auto: a sector needs no drop or one centred "
                                "drop"))
-    if disc.element != "morley" and disc.sector not in ("none", "auto"):
+    if disc.element != "morley" and disc.sector not in ("none", "auto") and not (
+            case.model.tension_field or case.model.axisymmetric):    # 2D FvK sectors
         out.append(Problem("discretization.sector", disc.sector,
                            f"none or auto with element {disc.element} (cyclic sectors are "
                            "implemented for the Morley element only; or element: morley)"))

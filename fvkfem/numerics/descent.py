@@ -108,7 +108,7 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
             if not moved:
                 raise ConvergenceError("minimize_energy: stuck at a saddle point",
                                        iterations=it, residual=rn, history=history,
-                                       inertia=inertia)
+                                       inertia=inertia, x=x)
             r, K = problem.residual_and_tangent(x)
             rn = _norm(r)
             mu = max(mu, 1e-6 * kscale)
@@ -184,7 +184,7 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
             mu = mu / 4.0 if mu > mu_min else 0.0
     raise ConvergenceError(f"minimize_energy: no stable equilibrium after {max_iter} steps "
                            f"(|R| = {rn:.3e}, tol {tol:.3e}, shift {mu:.2e})",
-                           iterations=max_iter, residual=rn, history=history)
+                           iterations=max_iter, residual=rn, history=history, x=x)
 
 
 def _stagnated(history: list[dict], e: float, tol: float, *, window: int) -> bool:

@@ -25,17 +25,19 @@ import numpy as np
 from fvkfem.analysis.measure import sampling_annulus
 from fvkfem.analysis.pattern_shift import wrinkle_band
 from fvkfem.case.loader import load_case
+from fvkfem.case.parameters import PARAMETERS
 from fvkfem.case.scene import Scene
 from fvkfem.errors import InputError
 from fvkfem.numerics.context import SolverContext
 from fvkfem.workflow import mesh
 from fvkfem.workflow.analyse import analyse_state
+from fvkfem.workflow.checkpoints import mesh_fingerprint
 from fvkfem.workflow.problem import make_problem
 from fvkfem.workflow.reference import reference_predictions
 
 
-def last_checkpoint(run: Path) -> tuple[np.ndarray, float, Path]:
-    """(x, ε⁻¹, file) of the run folder's last checkpoint."""
+def last_checkpoint(run: Path) -> tuple[np.ndarray, float, Path, dict[str, Any]]:
+    """(x, ε⁻¹, file, meta) of the run folder's last checkpoint (of a bendability path)."""
     files = sorted((Path(run) / "checkpoints").glob("step_*.npz"))
     if not files:
         raise InputError(f"{run}/checkpoints: no checkpoint (a run of a bendability path "
@@ -43,40 +45,64 @@ def last_checkpoint(run: Path) -> tuple[np.ndarray, float, Path]:
                          allowed="a run folder of a bendability path")
     with np.load(files[-1]) as z:
         x, meta = np.array(z["x"]), json.loads(str(z["meta"]))
-    return x, 10 ** float(meta["state"]["s"]), files[-1]
+    state = meta.get("state") or {}
+    if state.get("kind", "bendability") != "bendability" or "s" not in state:
+        raise InputError(f"{files[-1]}: not a step of a bendability path", path="run",
+                         value=str(run), allowed="a run folder of a bendability path")
+    return x, 10 ** float(state["s"]), files[-1], meta
+
+
+def end_number(row: dict[str, Any]) -> int | None:
+    """A band row's end N: the analysed one (``drop.N``, as the run's summary measures
+    it) where the row was analysed, else the descent's own label."""
+    d = row.get("drop")
+    n = d.get("N") if d else row.get("N")
+    return None if n is None else int(n)
 
 
 def band_of(rows: Sequence[dict[str, Any]]) -> tuple[list[int], int | None]:
     """(band, preferred) of :func:`~fvkfem.analysis.pattern_shift.wrinkle_band` rows: the
-    sorted N of every end state whose descent converged (a stable equilibrium, whatever N
-    it was seeded with: a seed can slide to another stable N), and the N of least energy
-    among them (None if the band is empty)."""
-    inside = [r for r in rows if r.get("converged") and r.get("N") is not None
+    sorted end N (:func:`end_number`) of every end state whose descent converged (a
+    stable equilibrium, whatever N it was seeded with: a seed can slide to another stable
+    N), and the N of least energy among them (None if the band is empty)."""
+    inside = [r for r in rows if r.get("converged") and end_number(r) is not None
               and r.get("energy") is not None]
-    band = sorted({int(r["N"]) for r in inside})
-    return band, (int(min(inside, key=lambda r: r["energy"])["N"]) if inside else None)
+    band = sorted({end_number(r) for r in inside})
+    return band, (end_number(min(inside, key=lambda r: r["energy"])) if inside else None)
 
 
 def run_band(run: Path, shifts: Sequence[int], *, drop: int = 0,
              case: Path | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
     """The band at the end of the run folder ``run`` (case: ``run/case.yaml`` unless
-    given). Returns ``band`` (sorted N), ``preferred`` (N of least energy in the band),
-    ``path_N`` (the run's own), ``rows`` (per shift: seeded and end N, energy, converged,
-    iterations, inertia, seconds and, for converged rows, ``drop``: T_I, L_I, L_O,
-    amplitude of the analysed end state), ``dofs``, ``eps_inv``, ``checkpoint``."""
+    given; a bendability path, refused otherwise before anything is computed). Returns
+    ``band`` (sorted N), ``preferred`` (N of least energy in the band), ``path_N`` (the
+    run's own end state's, analysed), ``rows`` (per shift: seeded and end N, energy,
+    converged, iterations, inertia, seconds and, for converged rows, ``drop``: T_I, N,
+    L_I, L_O, amplitude of the analysed end state), ``dofs``, ``eps_inv``,
+    ``checkpoint``."""
     t0 = time.perf_counter()
     run = Path(run)
     scene = Scene.from_case(load_case(case or run / "case.yaml"))
+    c = scene.continuation
+    if not c or PARAMETERS[c["parameter"]].driver != "bendability":
+        raise InputError("the band of stable wrinkle numbers is read at the end of a "
+                         "bendability path", path="continuation.parameter",
+                         value=(c or {}).get("parameter"), allowed="bendability")
+    x, eps_ck, path, meta = last_checkpoint(run)
     ctx = SolverContext(scene.discretization.linear_solver)
     ref = reference_predictions(scene, ctx)
-    eps_end = float(scene.continuation.get("stop") or scene.bendability)
+    eps_end = float(c.get("stop") or scene.bendability)
     bundle = mesh.build(scene, ref, mesh.plan(scene, ref, eps_inv=eps_end))
     P = make_problem(scene, bundle, ctx, D=scene.D_at(eps_end))
-    x, eps_ck, path = last_checkpoint(run)
-    if x.size != P.n or not math.isclose(eps_ck, eps_end, rel_tol=1e-6):
-        raise InputError(f"{path}: {x.size} unknowns at eps^-1 = {eps_ck:.6g}; the case's "
-                         f"problem has {P.n} at {eps_end:.6g} (not this case's finished run)",
-                         path="run", value=str(run), allowed="the finished run of the case")
+    mismatch = [what for what, mine, theirs in (
+        ("mesh", mesh_fingerprint(bundle.mesh), meta.get("mesh_fingerprint")),
+        ("unknowns", P.n, x.size)) if theirs is not None and mine != theirs]
+    if not math.isclose(eps_ck, eps_end, rel_tol=1e-6):
+        mismatch.append(f"eps^-1 ({eps_ck:.6g}, the case ends at {eps_end:.6g})")
+    if mismatch:
+        raise InputError(f"{path}: its {', '.join(mismatch)} differ from the case's (a run "
+                         "with another refinement, or not finished)", path="run",
+                         value=str(run), allowed="the finished run of the case as written")
     center = scene.drop_center(drop)
     r_lo, r_hi = sampling_annulus(scene, *ref.zone(drop), index=drop)
     log(f"{P.n} DOFs, {path.name} at eps^-1 = {eps_ck:.6g}; drop {drop} at "
@@ -84,6 +110,8 @@ def run_band(run: Path, shifts: Sequence[int], *, drop: int = 0,
         f"({time.perf_counter() - t0:.0f} s to set up)")
     rows = wrinkle_band(P, x, ctx, center, np.linspace(r_lo, r_hi, 60), shifts, log=log)
     L = scene.length_scale
+    start = analyse_state(P, x, scene, ref, bundle).summary["drops"][drop]
+    path_N = (start.get("wrinkles") or {}).get("number")
     for r in rows:
         xe = r.pop("x", None)
         if r.get("converged") and xe is not None:
@@ -93,7 +121,6 @@ def run_band(run: Path, shifts: Sequence[int], *, drop: int = 0,
                          "L_O": w.get("L_O"), "amplitude": w.get("amplitude")}
         if r.get("amplitude") is not None:
             r["amplitude_m"] = float(r["amplitude"]) * L
-    path_N = next((r.get("N") for r in rows if r["shift"] == 0), None)
     band, preferred = band_of(rows)
     return {"run": str(run), "checkpoint": path.name, "eps_inv": eps_ck, "dofs": int(P.n),
             "drop": drop, "center": [float(c) for c in center], "circles": [r_lo, r_hi],

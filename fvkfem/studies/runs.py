@@ -63,6 +63,12 @@ _RECORDS: ContextVar["list[dict[str, Any]] | None"] = ContextVar("fvkfem_run_rec
 _FRESH: ContextVar[bool] = ContextVar("fvkfem_fresh_runs", default=False)
 
 
+def fresh_requested() -> bool:
+    """Inside ``recording(fresh=True)`` (``fvkfem validate --fresh``): results derived from
+    runs must be recomputed too, not read from their own caches."""
+    return _FRESH.get()
+
+
 def _wait(seconds: float) -> None:
     """Pause while another live process runs the same folder (one place to observe it)."""
     time.sleep(seconds)

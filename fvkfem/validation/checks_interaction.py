@@ -50,16 +50,18 @@ import yaml
 
 from fvkfem.case.loader import parse_case
 from fvkfem.case.scene import Scene
+from fvkfem.errors import FvkError
 from fvkfem.io.provenance import describe, git_state, run_key, source_hash, utc_now
 from fvkfem.io.results import write_json
-from fvkfem.studies.band import run_band
+from fvkfem.studies.band import end_number, run_band
 from fvkfem.studies.drops import background_rise, tension_field_interaction
-from fvkfem.studies.runs import run_folder
+from fvkfem.studies.runs import fresh_requested, run_folder
 from fvkfem.validation.checks_drops import two_drop_case
 from fvkfem.validation.checks_wrinkles import _p, _plt, _workdir
 from fvkfem.validation.runner import CheckResult, save_figure
 
-__all__ = ["separation_cases", "fvk_cases", "lone_band", "fvk_rows", "judge_fvk", "judge_tension_field",
+__all__ = ["separation_cases", "fvk_cases", "lone_band", "fvk_rows", "judge_fvk",
+           "judge_tension_field",
            "check_drops_interaction"]
 
 #: the per-drop quantities compared with the lone drop (summary keys under ``drops[k]``)
@@ -155,8 +157,14 @@ def fvk_rows(pairs: dict[float, dict[str, Any]], alone: dict[float, dict[str, An
                                 _dev(pv[q], same.get(q)) for q in QUANTITIES})
             else:
                 row.update({"N pair": None, "N alone": None,
-                            **{f"d{q}": math.nan for q in QUANTITIES},
-                            "reason": p.get("reason") or a.get("reason")})
+                            **{f"d{q}": math.nan for q in QUANTITIES}})
+                if loaded is not None:
+                    row.update({"N alone loaded": None,
+                                **{f"d{q} loaded": None for q in QUANTITIES}})
+                if bands is not None:
+                    row.update({"N band alone": None,
+                                **{f"d{q} same N": None for q in QUANTITIES}})
+                row["reason"] = p.get("reason") or a.get("reason")
             rows.append(row)
     return rows
 
@@ -164,7 +172,8 @@ def fvk_rows(pairs: dict[float, dict[str, Any]], alone: dict[float, dict[str, An
 def _band_state(band: dict[str, Any], N: Any) -> dict[str, Any] | None:
     """The analysed drop values of a stable band state with N wrinkles (the one seeded
     with N first)."""
-    hits = [r for r in band.get("rows") or [] if r.get("converged") and r.get("N") == N]
+    hits = [r for r in band.get("rows") or [] if r.get("converged") and r.get("drop")
+            and end_number(r) == N]
     hits.sort(key=lambda r: r.get("seeded N") != N)
     return hits[0].get("drop") if hits else None
 
@@ -188,7 +197,9 @@ def judge_fvk(rows: list[dict[str, Any]], *, far: float, bounds: dict[str, float
 
     for d in (x for x in ds if x >= far):
         drops = [r for r in rows if r["d/R"] == d]
-        band = next((r.get("N band alone") for r in drops if r.get("N band alone")), None)
+        # an empty band (no stable end state) is a band: the criterion must fail on it
+        band = next((r["N band alone"] for r in drops if r.get("N band alone") is not None),
+                    None)
         for r in drops:
             if band is None:
                 n_ok = r["N pair"] is not None and r["N pair"] == r["N alone"]
@@ -279,16 +290,25 @@ def lone_band(folder: Path, name: str, case_text: str, shifts: Sequence[int],
     kept in ``folder/name_band.json`` under a key of (its case text, the package source,
     the shifts); reused only under that key, and then its ``provenance`` says so (the
     run, commit and date it was computed at)."""
-    key = run_key(case_text, {"wrinkle_band": list(shifts),
-                              "run": (summary.get("provenance") or {}).get("key")})
+    run = summary.get("provenance") or {}
+    # the run itself, not only its key: a run recomputed under the same key (validate
+    # --fresh) has another start and end date, so its band is computed again
+    key = run_key(case_text, {"wrinkle_band": list(shifts), "run": run.get("key"),
+                              "computed": run.get("computed"),
+                              "finished": run.get("finished")})
     f = folder / f"{name}_band.json"
     try:
         hit = json.loads(f.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         hit = None
-    if hit is not None and hit.get("key") == key:
+    if isinstance(hit, dict) and hit.get("key") == key and not fresh_requested():
         return {**hit["band"], "provenance": {**hit["provenance"], "reused": True}}
-    out = run_band(folder / name, shifts)
+    try:
+        out = run_band(folder / name, shifts)
+    except FvkError as exc:    # no band: the criterion fails on it and says why
+        return {"band": [], "preferred": None, "rows": [], "path_N": None, "wall_s": 0.0,
+                "reason": f"{type(exc).__name__}: {exc}",
+                "provenance": {"key": key, "reused": False}}
     commit, dirty = git_state()
     prov = {"key": key, "commit": commit, "dirty": dirty, "computed": utc_now(),
             "source_hash": source_hash(), "wall_s": out["wall_s"], "reused": False}
@@ -369,7 +389,7 @@ def check_drops_interaction(case, quick: bool, figdir) -> CheckResult:
                + f", max |dL_O| {_worst(rows, seps[0], 'dL_O'):.1%}; "
                f"{sum(c['pass'] for c in crit)}/{len(crit)} FvK and "
                f"{sum(c['pass'] for c in tft_crit)}/{len(tft_crit)} tension-field criteria hold")
-    band_rows = [{"d/R": d, "shift": r["shift"], "seeded N": r["seeded N"], "N": r.get("N"),
+    band_rows = [{"d/R": d, "shift": r["shift"], "seeded N": r["seeded N"], "N": end_number(r),
                   "converged": r.get("converged"), "iterations": r.get("iterations"),
                   "(E - E path)/|E path|": _rel_energy(b, r),
                   **{q: (r.get("drop") or {}).get(q) for q in ("T_I", "L_I", "L_O",
@@ -379,7 +399,8 @@ def check_drops_interaction(case, quick: bool, figdir) -> CheckResult:
     if bands:
         summary += "; the lone drop's band of stable N: " + "; ".join(
             f"at {d:g} R {b['band']} (least energy at {b['preferred']}; "
-            + ("reused: " + describe(b["provenance"]) if b["provenance"].get("reused")
+            + (f"not computed: {b['reason']}" if b.get("reason") else
+               "reused: " + describe(b["provenance"]) if b["provenance"].get("reused")
                else f"computed in {b['wall_s']:.0f} s") + ")" for d, b in bands.items())
     return CheckResult(ok_fvk and ok_tft, summary,
                        tables=[("FvK runs", run_rows),

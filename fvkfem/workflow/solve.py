@@ -259,8 +259,25 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
     ``energy_axisymmetric`` None and says why (a diagnostic too): the wrinkled state and
     its analysis stand, only ΔE is missing. The marches together spend at most
     ``budget`` (:class:`GainBudget`, from the path's own time); once it is spent no
-    further march starts, and the event says so.
+    further march starts, and the event says so. P's parameters are those of the path's
+    end again on return (a march stopped inside a load-stepped Newton would otherwise
+    leave its load factor behind).
     """
+    saved = P.params
+    try:
+        return _energy_gain(P, x, scene, ref, ctx, rec, eps_end, eps_stable=eps_stable,
+                            unwrinkled=unwrinkled, budget=budget)
+    finally:
+        for name, value in saved.items():
+            P.set_param(name, value)
+
+
+def _energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
+                ctx: SolverContext, rec: RunRecord, eps_end: float, *,
+                eps_stable: float | None = None,
+                unwrinkled: list[tuple[float, np.ndarray]] | None = None,
+                budget: GainBudget | None = None) -> dict:
+    """:func:`energy_gain` without the restoring of P's parameters."""
     if eps_end == scene.bendability:
         axisym = lambda: ref.solutions.at()                       # noqa: E731
     else:
@@ -295,6 +312,13 @@ def energy_gain(P: FvKProblem, x: np.ndarray, scene: Scene, ref: Reference,
         failed: list[str] = []
         for k, start in enumerate(starts):
             eps_from = start[0] if start is not None else eps_stable
+            if budget is not None and k:
+                try:
+                    budget.check()
+                except BudgetExceeded as exc:
+                    failed.append(f"no march from eps^-1 = {eps_from:.4g}: {exc}")
+                    reached = exc
+                    break
             reached = _march_unwrinkled(P, scene, ref, ctx, rec, eps_end, eps_from,
                                         start[1] if start is not None else None,
                                         why if k == 0 else "the march from the later step "

@@ -5,12 +5,16 @@ first harmonic (what an off-centre drop carries): the shift must give
 A(r) N/(N+s) cos((N+s) θ + φ) and leave the rest alone.
 """
 
+from types import SimpleNamespace as NS
+
 import numpy as np
 import pytest
 from skfem import MeshTri
 
+import fvkfem.analysis.pattern_shift as ps
 from fvkfem.analysis.measure import wrinkle_measure
-from fvkfem.analysis.pattern_shift import shift_harmonics, shifted_state, taper
+from fvkfem.analysis.pattern_shift import shift_harmonics, shifted_state, taper, wrinkle_band
+from fvkfem.errors import ConvergenceError, InputError
 from fvkfem.fem import BoundaryConditions, FvKProblem
 
 N_TH = 256
@@ -80,3 +84,46 @@ def test_shifted_state_on_a_morley_plate_about_an_offset_centre(problem, shift):
     assert a1 == pytest.approx(a0 * N / (N + shift), rel=0.03)
     np.testing.assert_array_equal(P.split(xs)[0], P.split(x)[0])
     assert np.array_equal(shifted_state(P, x, c, 1.05, 2.35, 0, k_min=3), x)
+
+
+def _six_wrinkles(P, c=(0.3, 0.0)):
+    def w(X):
+        rho, phi = np.hypot(X[0] - c[0], X[1] - c[1]), np.arctan2(X[1], X[0] - c[0])
+        return 1e-3 * np.sin(np.pi * np.clip(rho - 1.1, 0, 1.2) / 1.2) ** 2 * np.cos(6 * phi)
+    y = P.expand(P.initial_state())
+    y[P.Nu:P.Nu + P.Nw] = P.basis_w.project(w)
+    return P.restrict(y)
+
+
+def test_a_failed_seed_is_a_row_with_its_reason_and_iterations(problem, monkeypatch):
+    """A descent that fails (its ConvergenceError carries iterations and the last
+    iterate) and a shift the spectrum cannot take both give rows; the band goes on."""
+    def failing(P, x0, ctx=None, **kw):
+        raise ConvergenceError("forced by the test", iterations=7, residual=1.0, x=x0)
+    monkeypatch.setattr(ps, "descend", failing)
+    P, c = problem, (0.3, 0.0)
+    rows = ps.wrinkle_band(P, _six_wrinkles(P, c), None, c, np.linspace(1.2, 2.2, 12),
+                           [1, -5], k_min=3, log=lambda m: None)
+    assert [r["shift"] for r in rows] == [1, -5]
+    one, bad = rows
+    assert not one["converged"] and one["iterations"] == 7 and "forced" in one["reason"]
+    assert one["N"] == 7 and one["energy"] is not None     # the last iterate: the seed
+    assert not bad["converged"] and "raise k_min" in bad["reason"] and "N" not in bad
+
+
+def test_a_sector_or_a_mixed_element_is_refused():
+    with pytest.raises(InputError, match="full sheet"):
+        wrinkle_band(NS(periodic=NS(angle=0.5)), None, None, (0, 0), [1.0, 2.0], [1])
+    with pytest.raises(InputError, match="HHJ"):
+        wrinkle_band(NS(saddle_point=True), None, None, (0, 0), [1.0, 2.0], [1])
+
+
+def test_nyquist_bin_is_neither_source_nor_target():
+    n = 16
+    th = 2 * np.pi * np.arange(n) / n
+    W = np.cos(7 * th + 0.3)[None, :]          # k = 7 -> 8 would land on Nyquist (n = 16)
+    dW = shift_harmonics(W, 1, k_min=3)
+    np.testing.assert_allclose(W + dW, 0.0, atol=1e-12)    # removed, not half-moved
+    W = np.cos(6 * th + 0.3)[None, :]
+    np.testing.assert_allclose(W + shift_harmonics(W, 1, k_min=3),
+                               6 / 7 * np.cos(7 * th + 0.3)[None, :], atol=1e-12)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fvkfem.errors import InputError
-from fvkfem.studies.band import band_of, last_checkpoint
+from fvkfem.studies.band import band_of, last_checkpoint, run_band
 
 
 def _row(seeded, N, E, converged=True):
@@ -39,5 +39,30 @@ def test_last_checkpoint_is_the_last_step(tmp_path: Path):
     for k, s in ((1, 2.0), (12, 2.5), (3, 2.2)):
         np.savez(tmp_path / "checkpoints" / f"step_{k:04d}.npz", x=np.full(3, k),
                  meta=f'{{"state": {{"s": {s}}}}}')
-    x, eps, f = last_checkpoint(tmp_path)
+    x, eps, f, meta = last_checkpoint(tmp_path)
     assert f.name == "step_0012.npz" and eps == pytest.approx(10**2.5) and x[0] == 12
+
+
+def test_an_arclength_checkpoint_is_refused(tmp_path: Path):
+    (tmp_path / "checkpoints").mkdir()
+    np.savez(tmp_path / "checkpoints" / "step_0001.npz", x=np.zeros(3),
+             meta='{"state": {"kind": "arclength", "lam": 0.5}}')
+    with pytest.raises(InputError, match="not a step of a bendability path"):
+        last_checkpoint(tmp_path)
+
+
+def test_a_case_without_a_bendability_path_is_refused_before_any_computation(tmp_path):
+    case = tmp_path / "case.yaml"
+    case.write_text("name: taut\nsheet: {radius: 8e-3, thickness: 1e-7, young_modulus: 1e9, "
+                    "poisson_ratio: 0.3}\ndrops:\n  - {radius: 1e-3, center: [0, 0], "
+                    "surface_tension: 72e-3, contact_angle: 90}\nboundary:\n  outer: "
+                    "{type: clamped, pretension: 1e-2}\n")
+    with pytest.raises(InputError, match="bendability path") as exc:
+        run_band(tmp_path, [0, 1])
+    assert exc.value.path == "continuation.parameter"
+
+
+def test_the_analysed_number_labels_a_row():
+    rows = [{"seeded N": 10, "N": 10, "energy": -1.0, "converged": True,
+             "drop": {"N": 11}}, _row(9, 9, -0.5)]
+    assert band_of(rows) == ([9, 11], 11)

@@ -15,6 +15,7 @@ import pytest
 
 from fvkfem.case.loader import parse_case
 from fvkfem.case.scene import Scene
+from fvkfem.errors import InputError
 from fvkfem.studies.drops import InteractionRow, InteractionTable, background_rise
 from fvkfem.validation import checks_interaction as ci
 from fvkfem.validation.registry import load_case
@@ -118,9 +119,10 @@ def _band(band_N, path_N=10, values=None):
     v = values or {"T_I": t, "L_I": li, "L_O": lo}
     rows = [{"shift": N - path_N, "seeded N": N, "N": N, "converged": True,
              "energy": -1.0 - 0.01 * N, "drop": {**v, "N": N}} for N in band_N]
-    rows.append({"shift": 5, "seeded N": path_N + 5, "N": path_N, "converged": True,
-                 "energy": -1.0, "drop": {**v, "N": path_N}})
-    return {"band": sorted(band_N), "preferred": max(band_N), "rows": rows,
+    if band_N:
+        rows.append({"shift": 5, "seeded N": path_N + 5, "N": path_N, "converged": True,
+                     "energy": -1.0, "drop": {**v, "N": path_N}})
+    return {"band": sorted(band_N), "preferred": max(band_N, default=None), "rows": rows,
             "wall_s": 1.0, "provenance": {"reused": False}}
 
 
@@ -128,6 +130,7 @@ def _band(band_N, path_N=10, values=None):
     (11, [9, 10, 11], True),     # another N than the lone path's, but in its band
     (12, [9, 10, 11], False),    # outside the band
     (10, [11, 12], False),       # the lone drop's own N (10) is not in its band
+    (10, [], False),             # no stable end state at all: an empty band fails
 ])
 def test_with_a_band_the_pair_N_must_lie_in_it(far_N, band_N, ok):
     pairs, alone = _pairs(far_N=far_N)
@@ -206,6 +209,17 @@ def test_check_runs_every_case_and_fails_on_missing_bounds(case, tmp_path, monke
     calls.clear()
     res = ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig")
     assert len(bands) == 1 and "reused: run" in res.summary
+    # the lone run recomputed (another date under the same key): the band is too
+    served["alone_d8"] = {**served["alone_d8"], "provenance": {"key": "k", "computed": "t2"}}
+    ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig")
+    assert len(bands) == 2
+    # a band that cannot be computed fails the check with its reason, it does not crash
+    def no_band(folder, shifts):
+        raise InputError("no checkpoint", path="run")
+    monkeypatch.setattr(ci, "run_band", no_band)
+    served["alone_d8"] = {**served["alone_d8"], "provenance": {"key": "k", "computed": "t3"}}
+    res = ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig")
+    assert not res.passed and "not computed: InputError: no checkpoint" in res.summary
     served["pair_d8"] = _pairs(far_N=12)[0][8.0]
     calls.clear()
     assert not ci.check_drops_interaction(case, quick=False, figdir=tmp_path / "fig").passed

@@ -54,12 +54,16 @@ def _run(direct: tuple[dict, Path], tmp_path: Path, name: str, monkeypatch,
             return NaturalPathResult(inside["x"].copy(), [{"D": k["target"],
                                                            "iterations": 0}])
         if fail == 2:
+            a[0].set_param("load_factor", 0.25)    # as a load-stepped Newton stopped midway
             raise ConvergenceError("forced by the test", iterations=0, residual=1.0)
         return real_march(*a, **k)
 
     def gain(*a, **k):
         inside["gain"], inside["x"] = True, a[1]
-        return real_gain(*a, **k)
+        before = a[0].params
+        out = real_gain(*a, **k)
+        inside["params"] = (before, a[0].params)     # P's parameters around the gain
+        return out
 
     monkeypatch.setattr(solve, "equilibrium", eq)
     monkeypatch.setattr(solve, "natural_parameter", march)
@@ -69,6 +73,8 @@ def _run(direct: tuple[dict, Path], tmp_path: Path, name: str, monkeypatch,
     s = run(folder.parent / f"{folder.name}.yaml", tmp_path / name, verbose=False,
             allow_coarse=True, resume=True)
     assert s["resumed"]["from_step"] == len(summary["path"]) - 1   # only the end recomputed
+    before, after = inside["params"]
+    assert after == before          # the gain leaves P as the path's end left it
     return s
 
 
@@ -136,6 +142,7 @@ def test_when_both_fail_the_run_ends_ok_without_the_gain(direct, direct_run, tmp
     assert any("energy gain of wrinkling not computed" in d for d in s["diagnostics"])
     assert s["wrinkles"]["number"] == direct["wrinkles"]["number"]
     assert s["T_I"] == pytest.approx(direct["T_I"], rel=1e-12)
+    # (the march set load_factor 0.25; _run asserts that P's parameters are restored)
 
 
 def test_a_march_that_ends_wrinkled_is_not_taken_for_the_unwrinkled_state(
