@@ -19,7 +19,7 @@ import subprocess
 from datetime import datetime, timezone
 from pathlib import Path
 
-from fvkfem.studies.band import run_band
+from fvkfem.studies.band import end_number, run_band
 
 
 def main() -> None:
@@ -42,7 +42,7 @@ def main() -> None:
         rel = "–" if e is None or e0 is None else f"{(e - e0) / abs(e0):+.3e}"
         f = lambda v, s=1.0, p=".5g": "–" if v is None else format(v * s, p)  # noqa: E731
         inert = r.get("inertia")
-        print(f"| {r['shift']:+d} | {r['seeded N']} | {r.get('N')} | {rel} | "
+        print(f"| {r['shift']:+d} | {r['seeded N']} | {end_number(r)} | {rel} | "
               f"{f(d.get('T_I'))} | {f(d.get('L_I'), 1e3, '.4g')} | "
               f"{f(d.get('L_O'), 1e3, '.4g')} | {f(d.get('amplitude'), 1e6, '.4g')} | "
               f"{r['iterations']}{'' if r['converged'] else ' (not converged)'} | "
