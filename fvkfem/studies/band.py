@@ -26,30 +26,34 @@ from fvkfem.analysis.measure import sampling_annulus
 from fvkfem.analysis.pattern_shift import wrinkle_band
 from fvkfem.case.loader import load_case
 from fvkfem.case.parameters import PARAMETERS
+from fvkfem.case.schema import Case
 from fvkfem.case.scene import Scene
 from fvkfem.errors import InputError
 from fvkfem.numerics.context import SolverContext
 from fvkfem.workflow import mesh
 from fvkfem.workflow.analyse import analyse_state
-from fvkfem.workflow.checkpoints import mesh_fingerprint
+from fvkfem.workflow.checkpoints import Checkpoints, mesh_fingerprint
 from fvkfem.workflow.problem import make_problem
 from fvkfem.workflow.reference import reference_predictions
 
 
-def last_checkpoint(run: Path) -> tuple[np.ndarray, float, Path, dict[str, Any]]:
-    """(x, ε⁻¹, file, meta) of the run folder's last checkpoint (of a bendability path)."""
-    files = sorted((Path(run) / "checkpoints").glob("step_*.npz"))
-    if not files:
+def last_checkpoint(run: Path, case: Case) -> tuple[np.ndarray, float, Path, Checkpoints]:
+    """(x, ε⁻¹, file, checkpoints) of the last intact checkpoint of the run folder ``run``
+    of ``case``, read as ``--resume`` reads it (:meth:`Checkpoints.load`: checksums, the
+    case it was made for); it must be a step of a bendability path."""
+    ckpt = Checkpoints(Path(run), json.loads(case.model_dump_json()),
+                       case.continuation.parameter if case.continuation else None)
+    got = ckpt.load()
+    if got is None:
         raise InputError(f"{run}/checkpoints: no checkpoint (a run of a bendability path "
                          "keeps them)", path="run", value=str(run),
                          allowed="a run folder of a bendability path")
-    with np.load(files[-1]) as z:
-        x, meta = np.array(z["x"]), json.loads(str(z["meta"]))
-    state = meta.get("state") or {}
+    path = ckpt.dir / f"step_{got['index']:04d}.npz"
+    state = got["state"] or {}
     if state.get("kind", "bendability") != "bendability" or "s" not in state:
-        raise InputError(f"{files[-1]}: not a step of a bendability path", path="run",
+        raise InputError(f"{path}: not a step of a bendability path", path="run",
                          value=str(run), allowed="a run folder of a bendability path")
-    return x, 10 ** float(state["s"]), files[-1], meta
+    return got["x"], 10 ** float(state["s"]), path, ckpt
 
 
 def end_number(row: dict[str, Any]) -> int | None:
@@ -82,26 +86,23 @@ def run_band(run: Path, shifts: Sequence[int], *, drop: int = 0,
     ``checkpoint``."""
     t0 = time.perf_counter()
     run = Path(run)
-    scene = Scene.from_case(load_case(case or run / "case.yaml"))
+    source = load_case(case or run / "case.yaml")
+    scene = Scene.from_case(source)
     c = scene.continuation
     if not c or PARAMETERS[c["parameter"]].driver != "bendability":
         raise InputError("the band of stable wrinkle numbers is read at the end of a "
                          "bendability path", path="continuation.parameter",
                          value=(c or {}).get("parameter"), allowed="bendability")
-    x, eps_ck, path, meta = last_checkpoint(run)
+    x, eps_ck, path, ckpt = last_checkpoint(run, source)
     ctx = SolverContext(scene.discretization.linear_solver)
     ref = reference_predictions(scene, ctx)
     eps_end = float(c.get("stop") or scene.bendability)
     bundle = mesh.build(scene, ref, mesh.plan(scene, ref, eps_inv=eps_end))
     P = make_problem(scene, bundle, ctx, D=scene.D_at(eps_end))
-    mismatch = [what for what, mine, theirs in (
-        ("mesh", mesh_fingerprint(bundle.mesh), meta.get("mesh_fingerprint")),
-        ("unknowns", P.n, x.size)) if theirs is not None and mine != theirs]
+    ckpt.bind(bundle.key, mesh_fingerprint(bundle.mesh), int(P.n))   # the resume's check
     if not math.isclose(eps_ck, eps_end, rel_tol=1e-6):
-        mismatch.append(f"eps^-1 ({eps_ck:.6g}, the case ends at {eps_end:.6g})")
-    if mismatch:
-        raise InputError(f"{path}: its {', '.join(mismatch)} differ from the case's (a run "
-                         "with another refinement, or not finished)", path="run",
+        raise InputError(f"{path}: its eps^-1 = {eps_ck:.6g}, the case ends at "
+                         f"{eps_end:.6g} (the run did not finish)", path="run",
                          value=str(run), allowed="the finished run of the case as written")
     center = scene.drop_center(drop)
     r_lo, r_hi = sampling_annulus(scene, *ref.zone(drop), index=drop)
