@@ -16,7 +16,8 @@ CASES = sorted((Path(__file__).resolve().parents[1] / "cases").glob("*.yaml"))
 # runs at 0.6 (--allow-coarse: ~1 CPU-min on its auto sector, m fixed by the sector) and,
 # with -m slow, as a user runs it (refinement 1, ~2.3 CPU-min)
 REFINEMENT = {"quickstart": 0.6, "several_drops": 0.25, "taut_drop": 0.25,
-              "lame_annulus": 0.3, "two_drops": 0.3, "off_centre_drop": 0.3}
+              "lame_annulus": 0.3, "two_drops": 0.3, "off_centre_drop": 0.3,
+              "two_drops_seeded": 0.3}
 # slow (~3 min: a flat wrinkled branch, energy descent); the annulus' wrinkling stays in the
 # default suite through tests/workflow/test_eigen_1d_vs_2d.py (its per-m spectrum),
 # tests/numerics/test_minimize.py (a flat unstable annulus wrinkles) and
@@ -24,7 +25,9 @@ REFINEMENT = {"quickstart": 0.6, "several_drops": 0.25, "taut_drop": 0.25,
 # two_drops and off_centre_drop: wrinkled full sheets, a continuation to eps^-1 = 1e3 (~15
 # min at refinement 0.3); their summaries, references and pictures stay in the default
 # suite through tests/workflow/test_drops_summary.py (the same scene on a short path)
-SLOW_CASES = {"lame_annulus", "two_drops", "off_centre_drop"}
+# two_drops_seeded (~50 s with its pictures): the same run without fields and pictures is
+# in the default suite (tests/workflow/test_seed.py)
+SLOW_CASES = {"lame_annulus", "two_drops", "off_centre_drop", "two_drops_seeded"}
 PARAMS = [pytest.param(p, REFINEMENT.get(p.stem, 0.5), id=p.stem,
                        marks=[pytest.mark.slow] if p.stem in SLOW_CASES else [])
           for p in CASES] + \

@@ -23,7 +23,12 @@ from scipy.spatial import cKDTree
 class P2Sampler:
     """Evaluate P2 DOF vectors of ``basis`` (an skfem CellBasis with ElementTriP2)."""
 
-    def __init__(self, basis, k: int = 16):
+    def __init__(self, basis, k: int = 16, outside: float = 0.0):
+        """``outside``: a point outside the mesh is evaluated in (extrapolated from) the
+        element whose smallest barycentric coordinate is largest, if that is at least
+        ``-outside`` (points of another mesh of the same curved boundary, whose chords
+        differ); 0: such points raise ValueError."""
+        self.outside = float(outside)
         mesh = basis.mesh
         self.p, self.t = mesh.p, mesh.t
         self.dofs = basis.element_dofs  # (6, ne)
@@ -65,7 +70,7 @@ class P2Sampler:
             if score[e] > best[i]:
                 best[i], elem[i] = score[e], e
                 lam[:, i] = (1.0 - l1[e] - l2[e], l1[e], l2[e])
-        todo = todo[best[todo] < -1e-8]
+        todo = todo[best[todo] < -max(1e-8, self.outside)]
         if todo.size:
             raise ValueError(f"{todo.size} sample point(s) lie outside the mesh")
         self._cache = (key, elem, lam)

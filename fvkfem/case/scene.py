@@ -177,6 +177,7 @@ class Scene:
     use_tension_field: bool                  # model.tension_field: the relaxed membrane
     needs_stability: bool
     needs_continuation: bool
+    seeded_start: bool                       # model.initial_state: tension_field
     # boundary conditions
     outer_bc: Literal["clamped", "load"]
     outer_tension: float                     # T_pre or T_edge [N/m]
@@ -275,6 +276,7 @@ class Scene:
             use_tension_field=case.model.tension_field,
             needs_stability=case.model.stability,
             needs_continuation=case.continuation is not None,
+            seeded_start=case.model.initial_state == "tension_field",
             outer_bc="clamped" if isinstance(b.outer, ClampedOuter) else "load",
             outer_tension=T_out, inner_tension=T_in, slope_bc=b.slope, pressure=q,
             sector=case.discretization.sector,

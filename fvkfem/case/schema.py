@@ -230,6 +230,14 @@ class Model(Section):
                                          "eps -> 0 limit (taut / wrinkled / slack "
                                          "regions, tension rays, per drop T_I, T_O, phi "
                                          "and the wrinkled zone)")
+    initial_state: Literal["auto", "tension_field"] = key(
+        "auto", doc="auto: Newton from the projected 1D axisymmetric solution (one centred "
+                    "drop) or the flat pre-strained sheet; tension_field: one wrinkled state "
+                    "at the case's values without a path: the scene's 2D tension-field "
+                    "solution with wrinkles N = round(1.1 N_CM) about each drop (amplitude "
+                    "from its slack strain), relaxed by energy descent to a stable state; "
+                    "which of a drop's stable wrinkle numbers it ends at is set by that "
+                    "seed, not by a history (fvkfem.workflow.seed)")
 
 
 class Output(Section):
@@ -393,6 +401,11 @@ RULES: list[tuple[str, str]] = [
     ("model.tension_field", "not together with model.axisymmetric (two different models) "
                             "nor with a continuation (the tension field has no bending "
                             "to continue in)"),
+    ("model.initial_state", "tension_field needs at least one drop, the 2D FvK model "
+                            "(not model.axisymmetric or model.tension_field), the full "
+                            "sheet (sector none), element morley or argyris (an energy to "
+                            "descend), a linear solver with inertia (not splu) and no "
+                            "continuation (it is one state at the case's values)"),
     ("continuation.parameter", "bendability needs a drop or an annulus (a tension to "
                                "compare B with)"),
     ("continuation.start", "differs from stop; > 0 for log spacing and for the "
@@ -507,10 +520,34 @@ def consistency_problems(case: Case) -> list[Problem]:
                            "false: the geometry is not axisymmetric (more than one drop"
                            " or an off-centre drop)"))
 
+    if case.model.initial_state == "tension_field":
+        out.extend(_seed_problems(case))
     cont = case.continuation
     if cont is not None:
         out.extend(_continuation_problems(case, cont))
     return out
+
+
+def _seed_problems(case: Case) -> list[Problem]:
+    """``model.initial_state: tension_field`` (:mod:`fvkfem.workflow.seed`)."""
+    m, disc = case.model, case.discretization
+    ts = "model.initial_state"
+    checks = [
+        (not case.drops, "auto without drops (the seed's wrinkles are placed about drops)"),
+        (m.axisymmetric or m.tension_field, "auto with model.axisymmetric or "
+                                            "model.tension_field (the seed starts the 2D "
+                                            "FvK model)"),
+        (disc.sector != "none", f"auto with discretization.sector {disc.sector!r} (the seed "
+                                "is a full-sheet state; or sector: none)"),
+        (disc.element == "hhj", "auto with element hhj (the energy descent needs an energy, "
+                                "HHJ is a saddle-point form; or element: morley | argyris)"),
+        (disc.linear_solver == "splu", "auto with linear_solver splu (the energy descent "
+                                       "needs a solver with inertia: auto, pardiso, mumps)"),
+        (case.continuation is not None, "auto with a continuation section (the seeded "
+                                        "state is one state at the case's values; remove "
+                                        "continuation, or follow the path from auto)"),
+    ]
+    return [Problem(ts, "tension_field", allowed) for bad, allowed in checks if bad]
 
 
 def min_feature(sheet: Sheet) -> float:

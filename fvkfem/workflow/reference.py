@@ -132,6 +132,21 @@ def _tension_field_zones(scene: Scene, ctx: SolverContext, ref: Reference,
                            f"wrinkled zone and T_I, T_O, phi references come from the {src}")
 
 
+def _seed_field(scene: Scene, ctx: SolverContext, ref: Reference,
+                refinement: float | None) -> None:
+    """The tension field a seeded start (``model.initial_state: tension_field``) is made
+    from, where it is not the scene's reference (a centred drop): kept as the state only."""
+    try:
+        d, tf = tension_field_reference(scene, ctx, refinement)
+    except FvkError as exc:
+        ref.diagnostics.append(f"2D tension field for the seeded start failed: {exc}")
+        return
+    ref.tension_field_state = tf
+    ref.diagnostics.append(f"initial state: the 2D tension field (refinement "
+                           f"{d['refinement']:g}, {d['dofs']} DOFs) is solved for the seed "
+                           "only; the references stay the axisymmetric theory")
+
+
 def drop_reference(scene: Scene, index: int) -> tuple[DropReference, str | None]:
     """The isolated-drop theory of drop ``index`` ((reference, diagnostic or None))."""
     d = scene.drops[index]
@@ -221,6 +236,8 @@ def reference_predictions(scene: Scene, ctx: SolverContext, *,
             ref.N_expected = WRINKLE_PREFACTOR * math.sqrt(L / scene.ell_bc)
         if needs_tension_field_reference(scene):
             _tension_field_zones(scene, ctx, ref, refinement)
+        if scene.seeded_start and ref.tension_field_state is None:
+            _seed_field(scene, ctx, ref, refinement)
     elif scene.is_annulus:
         tf = lame_tension_field(scene.inner_tension, scene.outer_tension,
                                 scene.inner_radius, scene.outer_radius)

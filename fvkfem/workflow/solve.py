@@ -27,7 +27,7 @@ from fvkfem.analysis.measure import mode_classifier, sampling_annulus, wrinkle_m
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.case.parameters import PARAMETERS
 from fvkfem.case.scene import Scene
-from fvkfem.errors import BudgetExceeded, ConvergenceError
+from fvkfem.errors import BudgetExceeded, ConvergenceError, NumericalError
 from fvkfem.fem import FvKProblem
 from fvkfem.io.results import RunRecord
 from fvkfem.numerics.arclength import ArclengthState, pseudo_arclength
@@ -35,12 +35,14 @@ from fvkfem.numerics.bendability import SLIDE, PathResume, PathStep, bendability
 from fvkfem.numerics.branch import branch_switch, switch_amplitude
 from fvkfem.numerics.context import Observer, SolverContext
 from fvkfem.numerics.continuation import equilibrium, natural_parameter
+from fvkfem.numerics.descent import minimize_energy
 from fvkfem.numerics.stability import problem_stability
 
 from .checkpoints import Checkpoints, clean_events
 from .mesh import sector_m
 from .problem import initial_state
 from .reference import Reference
+from .seed import tension_field_seed
 
 
 def _start(P: FvKProblem, scene: Scene, rec: RunRecord, axisym) -> np.ndarray:
@@ -53,6 +55,41 @@ def single_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext
     x = _start(P, scene, rec, lambda: ref.axisym)
     res = equilibrium(P, x, ctx)
     rec.update(newton_iterations=res.iterations)
+    return res.x
+
+
+#: iterations of the descent from a tension-field seed (two_drops_seeded at 208k DOFs:
+#: 114 with N = 18 seeded; validation/benchmarks/pipeline_drops.md)
+SEED_MAX_ITER = 400
+
+
+def seeded_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,
+                 rec: RunRecord, events: list[dict]) -> np.ndarray:
+    """``model.initial_state: tension_field``: energy descent from the tension-field seed
+    (:mod:`fvkfem.workflow.seed`) to a stable state at the case's values."""
+    if ref.tension_field_state is None:
+        raise NumericalError("model.initial_state: tension_field: the scene's 2D tension "
+                             "field was not solved (see the diagnostics), so there is no "
+                             "seed; run with initial_state: auto and a bendability path")
+    seed = tension_field_seed(P, scene, ref.tension_field_state)
+    for note in seed.notes:
+        rec.diagnose(f"initial state: {note}")
+    rec.log("initial state: the 2D tension field with wrinkles N = "
+            + ", ".join("-" if n is None else str(n) for n in seed.numbers)
+            + " (per drop), relaxed by energy descent")
+    E = scene.Y * scene.length_scale ** 2
+    e_seed = P.energy(seed.x)
+    res = minimize_energy(P, seed.x, ctx, max_iter=SEED_MAX_ITER)
+    final = _final_stability(P, res.inertia, res.zero_modes,
+                             "the final state: the energy minimum reached by descent from "
+                             "the tension-field seed (no path; model.initial_state)")
+    events.append({"event": "tension-field start", **seed.to_dict(),
+                   "descent_iterations": int(res.iterations),
+                   "energy_seed": e_seed * E, "energy": P.energy(res.x) * E,
+                   "note": "one state at the case's values, not a path: the wrinkle number "
+                           "it ends at is one of the stable ones, set by the seed"})
+    rec.update(newton_iterations=int(res.iterations), initial_state=seed.to_dict(),
+               stability={"final_state": final}, events=clean_events(events))
     return res.x
 
 
@@ -490,9 +527,11 @@ def solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext, rec: 
     elif driver == "arclength":
         x = load_run(P, scene, ref, ctx, rec, ckpt)
         events = list(rec.summary.get("events") or [])
+    elif scene.seeded_start:
+        x = seeded_solve(P, scene, ref, ctx, rec, events)
     else:
         x = single_solve(P, scene, ref, ctx, rec)
-    if driver != "bendability" and scene.needs_stability:
+    if driver != "bendability" and scene.needs_stability and not scene.seeded_start:
         x = check_and_switch(P, x, scene, ref, ctx, rec, sector, events)
     rec.update(converged=True)
     return x, steps

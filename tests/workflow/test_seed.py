@@ -1,0 +1,101 @@
+"""The tension-field seed (``model.initial_state: tension_field``, fvkfem.workflow.seed).
+
+* the wrinkle ansatz: its amplitude takes up exactly the slack strain it is given (the
+  hoop strain <1/2 (r^-1 d_theta w)^2> of A cos(N theta) is A^2 N^2 / (4 r^2), a closed
+  form), nothing where the sheet is taut, each point wrinkled about its nearest drop;
+* the sampler that carries the tension field to the FvK mesh evaluates points just
+  outside its mesh (another chord of the same circle) in the nearest element;
+* the shipped case ``cases/two_drops_seeded.yaml`` on a coarse mesh (~30 s): the seed's
+  wrinkle numbers follow the module's rule (round(1.1 N_CM) per drop, from this run's
+  tension field), the descent ends at a stable state (Sylvester inertia) below the
+  seed's energy, every drop is wrinkled, and the summary says where the state came from.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from skfem import Basis, ElementTriP2, MeshTri
+
+from fvkfem.analysis.sampling import P2Sampler
+from fvkfem.cli import main
+from fvkfem.workflow.seed import SEED_FACTOR, wrinkle_amplitude, wrinkle_seed
+
+CASE = Path(__file__).resolve().parents[2] / "cases" / "two_drops_seeded.yaml"
+
+
+def _hoop_strain(centre, r, N, slack, others=()):
+    th = np.linspace(0.0, 2 * np.pi, 4096, endpoint=False)
+    X = np.array([centre[0] + r * np.cos(th), centre[1] + r * np.sin(th)])
+    w = wrinkle_seed(X, [centre, *others], [N] + [7] * len(others),
+                     np.full(th.shape, slack))
+    k = np.fft.fftfreq(th.size, d=1.0 / th.size)                   # d_theta, spectral
+    dw = np.real(np.fft.ifft(1j * k * np.fft.fft(w)))
+    return float(np.mean(0.5 * (dw / r) ** 2)), w
+
+
+@pytest.mark.parametrize("r, N, slack", [(1.3, 12, 2e-3), (2.0, 19, 5e-4), (0.8, 7, 1e-2)])
+def test_the_ansatz_takes_up_the_slack_strain(r, N, slack):
+    strain, w = _hoop_strain((0.3, -0.2), r, N, slack)
+    assert strain == pytest.approx(slack, rel=1e-9)
+    assert np.max(np.abs(w)) == pytest.approx(2 * r * np.sqrt(slack) / N, rel=1e-6)
+
+
+def test_no_wrinkles_where_taut_or_where_a_drop_has_none():
+    assert np.all(wrinkle_amplitude(np.array([1.0, 2.0]), np.array([-1e-3, 0.0]), 9) == 0.0)
+    X = np.array([[1.5, 0.0, -0.2], [0.0, 1.5, 0.1]])
+    assert np.all(wrinkle_seed(X, [(0.0, 0.0)], [None], np.full(3, 1e-3)) == 0.0)
+
+
+def test_each_point_is_wrinkled_about_its_nearest_drop():
+    c1, c2 = (-2.0, 0.0), (2.0, 0.0)
+    X = np.array([[2.0 + 1.2 * np.cos(0.4), -2.0 + 1.1 * np.cos(2.0)],
+                  [1.2 * np.sin(0.4), 1.1 * np.sin(2.0)]])
+    w = wrinkle_seed(X, [c1, c2], [11, 17], np.full(2, 1e-3))
+    assert w[0] == pytest.approx(wrinkle_amplitude(1.2, 1e-3, 17) * np.cos(17 * 0.4))
+    assert w[1] == pytest.approx(wrinkle_amplitude(1.1, 1e-3, 11) * np.cos(11 * 2.0))
+
+
+def test_the_sampler_extrapolates_just_outside_its_mesh_only_when_asked():
+    basis = Basis(MeshTri().refined(3), ElementTriP2())
+    f = basis.project(lambda x: 1.0 + 2.0 * x[0] - 3.0 * x[1] + x[0] * x[1])
+    pts = np.array([[1.01, 0.5, -0.005], [0.5, 1.02, 0.3]])     # just outside [0, 1]^2
+    exact = 1.0 + 2.0 * pts[0] - 3.0 * pts[1] + pts[0] * pts[1]
+    assert P2Sampler(basis, outside=0.5)(f, pts) == pytest.approx(exact, rel=1e-10)
+    with pytest.raises(ValueError, match="outside the mesh"):
+        P2Sampler(basis)(f, pts)
+    with pytest.raises(ValueError, match="outside the mesh"):     # far outside: refused
+        P2Sampler(basis, outside=0.5)(f, np.array([[3.0], [0.5]]))
+
+
+@pytest.fixture(scope="module")
+def seeded(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("seeded")
+    data = yaml.safe_load(CASE.read_text())
+    data["output"] = {"fields": False, "pictures": False}
+    case = tmp / "two_drops_seeded.yaml"
+    case.write_text(yaml.safe_dump(data))
+    out = tmp / "out"
+    rc = main(["run", str(case), "--out", str(out), "--quiet", "--refinement", "0.3",
+               "--allow-coarse"])
+    s = json.loads((out / "summary.json").read_text())
+    assert rc == 0, s.get("reason")
+    return s
+
+
+def test_the_seeded_run_ends_at_a_stable_state_below_its_seed(seeded):
+    s = seeded
+    (ev,) = [e for e in s["events"] if e["event"] == "tension-field start"]
+    assert not any(e["event"] in ("onset", "energy gain") for e in s["events"])
+    # the seed's numbers are the module's rule applied to this run's own N_CM
+    assert ev["seeded_numbers"] == [round(SEED_FACTOR * n) for n in ev["N_cm"]]
+    assert all(12 <= n <= 30 for n in ev["seeded_numbers"])
+    assert ev["energy"] < ev["energy_seed"] < 0.0
+    final = s["stability"]["final_state"]
+    assert final["stable"] is True and final["n_negative"] == 0
+    assert s["newton_iterations"] == ev["descent_iterations"] > 0
+    assert s["initial_state"]["seeded_numbers"] == ev["seeded_numbers"]
+    for d in s["drops"]:     # every drop wrinkled, measured about its own centre
+        assert d["wrinkles"] is not None and d["wrinkles"]["number"] >= 10
