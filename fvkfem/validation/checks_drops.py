@@ -4,9 +4,11 @@
 sheet, close enough that their wrinkled zones overlap. No axisymmetric theory exists for
 this scene; its ε → 0 limit is the 2D tension-field solution of the same scene
 (:func:`fvkfem.workflow.tension_field.solve_tension_field_2d`, computed in each run's
-reference phase). Each run continues in bendability on the full sheet, on the mesh
-designed from that tension field (:mod:`fvkfem.workflow.tft_mesh`), up to ε⁻¹; the
-summary's ``drops[k].errors.vs_tension_field_2d`` holds, per drop about its own centre:
+reference phase). Each run is a full-sheet FvK state at ε⁻¹ on the mesh designed from
+that tension field (:mod:`fvkfem.workflow.tft_mesh`): with ``initial_state: auto`` it is
+reached by continuation in bendability from below the onset; with ``tension_field`` it is
+the stable state the energy descent reaches from the tension field seeded with wrinkles
+(:mod:`fvkfem.workflow.seed`), no path. The summary's ``drops[k].errors.vs_tension_field_2d`` holds, per drop about its own centre:
 
 * ``hoop_mean_over_S``: the area mean of σ_θθ/S over the tension field's wrinkled zone
   (tension-field theory: 0, the compressive hoop stress is relaxed);
@@ -40,7 +42,7 @@ from fvkfem.validation.checks_fem import fit_rate
 from fvkfem.validation.checks_wrinkles import _p, _plt, _workdir
 from fvkfem.validation.runner import CheckResult, save_figure
 
-__all__ = ["with_bendability", "two_drop_case", "drop_errors", "check_two_drops_tft"]
+__all__ = ["with_bendability", "two_drop_case", "fvk_cases", "drop_errors", "check_two_drops_tft"]
 
 #: the per-drop errors against the tension field that must fall with ε (summary keys)
 QUANTITIES: tuple[str, ...] = ("hoop_mean_over_S", "L_O_stress_mean_abs", "L_I_stress_mean_abs")
@@ -61,13 +63,15 @@ def with_bendability(case: dict[str, Any], eps_inv: float) -> dict[str, Any]:
 
 
 def two_drop_case(prm: dict[str, Any], eps_inv: float, *, refinement: float,
-                  name: str) -> dict[str, Any]:
+                  name: str, initial_state: str = "auto") -> dict[str, Any]:
     """The validation scene at ε⁻¹: two equal drops at (±d/2, 0) on a clamped sheet.
 
     ``prm`` (the requirement's params): ``young_modulus``, ``thickness`` (their product Y
     is kept), ``poisson_ratio``, ``R_out``, ``drop_radius``, ``surface_tension``,
     ``contact_angle``, ``separation`` (centre to centre), ``pretension``,
-    ``continuation_start`` (ε⁻¹ below the onset).
+    ``continuation_start`` (ε⁻¹ below the onset). ``initial_state``: ``auto`` follows
+    the bendability path from ``continuation_start``; ``tension_field`` runs the one
+    state at ε⁻¹ seeded from the tension field (:mod:`fvkfem.workflow.seed`), no path.
     """
     R = float(prm["drop_radius"])
     half = 0.5 * float(prm["separation"])
@@ -90,7 +94,30 @@ def two_drop_case(prm: dict[str, Any], eps_inv: float, *, refinement: float,
         "model": {"axisymmetric": False, "stability": True},
         "output": {"fields": False, "pictures": False},
     }
+    if initial_state != "auto":
+        del case["continuation"]
+        case["model"]["initial_state"] = initial_state
     return with_bendability(case, eps_inv)
+
+
+def fvk_cases(case) -> dict[str, dict[str, Any]]:
+    """The validation case's FvK runs by name (``e<eps^-1>``; run in the case's folder of
+    the validation cache, ``checks_wrinkles._workdir``)."""
+    prm = dict(_p(case, "scene", {}))
+    eps = sorted(float(e) for e in _p(case, "bendabilities", [3e2, 1e3, 3e3]))
+    if len(eps) < 3:
+        raise ValueError(f"{getattr(case, 'name', 'two drops')}: a rate needs >= 3 "
+                         f"bendabilities, got {eps}")
+    refinement = float(_p(case, "refinement", 1.0))
+    start = str(_p(case, "initial_state", "auto"))
+    return {f"e{e:g}": two_drop_case(prm, e, refinement=refinement, name=f"two_drops_e{e:g}",
+                                     initial_state=start) for e in eps}
+
+
+def _seeded(summary: dict[str, Any], index: Any) -> int | None:
+    """The wrinkle number drop ``index`` was seeded with (None: a path, no seed)."""
+    seeded = (summary.get("initial_state") or {}).get("seeded_numbers")
+    return None if not seeded or index is None else seeded[int(index)]
 
 
 def drop_errors(summary: dict[str, Any]) -> list[dict[str, Any]]:
@@ -129,11 +156,9 @@ def _rate_table(eps: np.ndarray, per_drop: list[list[dict[str, Any]]],
 def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
     """Two equal drops: FvK hoop relaxation and zone boundaries → the 2D tension field."""
     prm = dict(_p(case, "scene", {}))
+    cases = fvk_cases(case)
     eps = sorted(float(e) for e in _p(case, "bendabilities", [3e2, 1e3, 3e3]))
-    if len(eps) < 3:
-        raise ValueError(f"{getattr(case, 'name', 'two drops')}: a rate needs >= 3 "
-                         f"bendabilities, got {eps}")
-    refinement = float(_p(case, "refinement", 1.0))
+    start = str(_p(case, "initial_state", "auto"))
     window = tuple(float(x) for x in _p(case, "rate_window", [0.2, 1.0]))
     bounds = {q: float(v) for q, v in _p(case, "bounds", {}).items()}
     missing = [q for q in QUANTITIES if q not in bounds]
@@ -142,15 +167,15 @@ def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
     folder = _workdir(case)
     runs, per_drop, table = [], [], []
     for e in eps:
-        c = two_drop_case(prm, e, refinement=refinement, name=f"two_drops_e{e:g}")
-        s = run_folder(yaml.safe_dump(c, sort_keys=False), folder / f"e{e:g}")
+        s = run_folder(yaml.safe_dump(cases[f"e{e:g}"], sort_keys=False), folder / f"e{e:g}")
         runs.append(s)
         errs = drop_errors(s)
         per_drop.append(errs)
         for d in errs or [{"index": None}]:
             table.append({"eps^-1": e, "status": s.get("status"),
                           "drop": None if d.get("index") is None else int(d["index"]) + 1,
-                          "N": d.get("N"), "T_I err": d.get("T_I err"),
+                          "N": d.get("N"), "seeded N": _seeded(s, d.get("index")),
+                          "T_I err": d.get("T_I err"),
                           **{q: d.get(q) for q in QUANTITIES}, "DOFs": s.get("dofs"),
                           "wall s": s.get("wall_time_s"), "reason": s.get("reason")})
     all_ok = all(s.get("status") == "ok" and len(d) == 2 for s, d in zip(runs, per_drop))
@@ -180,8 +205,12 @@ def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
         figures.append(save_figure(fig, figdir, "two_drops_tft"))
     p_txt = "; ".join(f"drop {r['drop']} {r['quantity']} p = {r['fitted p (|err| ~ eps^p)']:.2f}"
                       for r in rates)
+    how = ("stable states seeded from the tension field (model.initial_state: "
+           "tension_field, no path)" if start == "tension_field" else
+           "bendability paths from below the onset")
     summary = (f"two drops d = {float(prm['separation']) / float(prm['drop_radius']):g} R on a "
                f"clamped sheet, full-sheet FvK at eps^-1 = {', '.join(f'{e:g}' for e in eps)} "
+               f"({how}) "
                f"against the 2D tension field: " + (p_txt if rates else
                                                      "not every run ended ok with two drops")
                + f" (window {window}, bounds {bounds} at the largest eps^-1)")

@@ -58,9 +58,10 @@ def single_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext
     return res.x
 
 
-#: iterations of the descent from a tension-field seed (two_drops_seeded at 208k DOFs:
-#: 114 with N = 18 seeded; validation/benchmarks/pipeline_drops.md)
-SEED_MAX_ITER = 400
+#: iterations of the descent from a tension-field seed (two_drops_seeded at 208k DOFs
+#: took 114 with N = 18 seeded, most of them a slow slide of the pattern at |R| ~ 1e-5;
+#: validation/benchmarks/pipeline_drops.md)
+SEED_MAX_ITER = 600
 
 
 def seeded_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,

@@ -34,6 +34,18 @@ def test_case_has_the_bendability_at_fixed_Y(prm, eps_inv):
     assert c["continuation"]["start"] < eps_inv
 
 
+def test_the_registered_runs_are_seeded_states_at_the_case_bendabilities(prm):
+    case = load_case("drops_two_tft")
+    runs = cd.fvk_cases(case)
+    assert list(runs) == ["e300", "e1000", "e3000"]
+    for name, c in runs.items():
+        sc = Scene.from_case(parse_case(c))          # valid: no continuation with the seed
+        assert sc.bendability == pytest.approx(float(name[1:]), rel=1e-12)
+        assert sc.seeded_start and "continuation" not in c
+    path = cd.two_drop_case(prm, 1e3, refinement=1.0, name="t")     # auto: the path
+    assert not Scene.from_case(parse_case(path)).seeded_start and "continuation" in path
+
+
 def test_bendability_must_be_positive(prm):
     with pytest.raises(ValueError, match="bendability"):
         cd.with_bendability(cd.two_drop_case(prm, 1e3, refinement=1.0, name="t"), 0.0)
@@ -94,6 +106,7 @@ def test_check_reports_a_run_without_tension_field_errors_and_does_not_crash(
     case = load_case("drops_two_tft")
     res = cd.check_two_drops_tft(case, quick=False, figdir=tmp_path / "fig")
     assert len(calls) == 3 and res.passed is False
+    assert "seeded from the tension field" in res.summary
     bad = [r for r in res.measured["rates"] if not r["pass"]]
     assert any(r["drop"] == 2 and r["quantity"] == "L_I_stress_mean_abs" for r in bad)
     assert all(r["drop"] in (1, 2) for r in res.measured["rows"])

@@ -30,6 +30,11 @@ params:
     pretension: 0.035
     continuation_start: 50.0
   bendabilities: [3.0e+2, 1.0e+3, 3.0e+3]
+  # each state is the stable one the energy descent reaches from the scene's tension field
+  # seeded with wrinkles (model.initial_state: tension_field, fvkfem.workflow.seed), not a
+  # bendability path: the paths took 36 min at 3e2 and 3.6 h at 1e3, and the one to 3e3 was
+  # never finished (validation/benchmarks/drops_two_tft.md); auto: the paths
+  initial_state: tension_field
   refinement: 1.0
   rate_window: [0.2, 1.0]
   bounds:
