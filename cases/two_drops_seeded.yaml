@@ -7,7 +7,12 @@
 # tension_field). Its wrinkle number is one of the stable ones at 995, set by the seed;
 # cases/two_drops.yaml follows the path from epsilon^-1 = 100 and reports the one its
 # onset and mode changes produced.
-# Measured cost: MEASURED
+# Measured (2026-12-18, package of 88896fb, 2 threads, the machine idle but for ~1 min of tests;
+# validation/benchmarks/pipeline_drops.md): 208,215 DOFs, 10:19 wall, peak RSS 2.87 GB;
+# seeded N = 20, 20 (N_CM = 18.1, 18.0), 114 descent iterations to a stable state with
+# N = 18, 19; per drop T_I -2.0 / -2.2 % against the tension field. The path of
+# cases/two_drops.yaml took 84 min to reach 995 and ended at N = 18, 18 with the same
+# errors against the tension field to a few 1e-3.
 name: two_drops_seeded
 sheet:
   radius: 8.0e-3            # R_out [m]

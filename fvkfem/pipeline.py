@@ -34,9 +34,11 @@ from fvkfem.case.loader import load_case, validity_warnings
 from fvkfem.case.parameters import PARAMETERS
 from fvkfem.case.scene import (MODEL_LIMITS, VALIDITY_THRESHOLDS, Scene,
                                model_limit_violations)
-from fvkfem.errors import FvkError, InputError, Interrupted, ModelValidityError
+from fvkfem.errors import (FvkError, InputError, Interrupted, ModelValidityError,
+                           NumericalError)
 from fvkfem.io.results import RunRecord, abandoned_run, save_npz
 from fvkfem.numerics.context import Observer, SolverContext
+from fvkfem.numerics.linear import BACKENDS, resolve_backend
 from fvkfem.workflow import mesh, output
 from fvkfem.workflow.analyse import analyse_state
 from fvkfem.workflow.axisymmetric import run_axisymmetric
@@ -89,6 +91,7 @@ def run(case_path: Path, out_dir: Path | None = None, *, verbose: bool = True,
                                                   + message)
         raise ModelValidityError(message + " (refused before any computation)", path=path,
                                  estimate=value)
+    _check_backend(scene)
     abandoned = abandoned_run(out_dir)
     rec = RunRecord(out_dir, name=case.name, verbose=verbose,
                     prior_wall_s=_prior_wall(backup) if resume else 0.0)
@@ -166,6 +169,11 @@ def _phases(scene: Scene, rec: RunRecord, ctx: SolverContext, ckpt: Checkpoints,
         for d in ref.diagnostics:
             rec.diagnose(d)
         rec.update(theory=ref.theory)
+        if scene.seeded_start and ref.tension_field_state is None:
+            raise NumericalError("model.initial_state: tension_field: the scene's 2D "
+                                 "tension field failed (see the diagnostics), so there is "
+                                 "no seed; run with initial_state: auto and a bendability "
+                                 "path")
     if scene.use_axisymmetric_1d:
         run_axisymmetric(scene, rec, ref)
         return
@@ -193,7 +201,7 @@ def _phases(scene: Scene, rec: RunRecord, ctx: SolverContext, ckpt: Checkpoints,
                          D=scene.D_at(float(scene.continuation["start"]))
                          if path is not None and path.driver == "bendability" else None)
         rec.update(dofs=int(P.n), element=scene.discretization.element)
-        if path is not None:
+        if path is not None or scene.seeded_start:
             ckpt.bind(bundle.key, mesh_fingerprint(bundle.mesh), int(P.n))
     if path is not None and progress is not None:
         c = scene.continuation
@@ -215,6 +223,23 @@ def _phases(scene: Scene, rec: RunRecord, ctx: SolverContext, ckpt: Checkpoints,
             output.write_outputs(P, x, scene, ref, rec, steps, an)
             if path is not None and path.driver == "arclength" and scene.output.pictures:
                 output.plot_load_path(rec, scene)
+
+
+def _check_backend(scene: Scene) -> None:
+    """A seeded start descends the energy: its linear solver must report the inertia
+    (``linear_solver: auto`` can resolve to splu where neither PARDISO nor MUMPS is
+    installed); refused before any computation."""
+    if not scene.seeded_start:
+        return
+    name = scene.discretization.linear_solver
+    backend = resolve_backend(name)
+    if not BACKENDS[backend].has_inertia:
+        raise InputError(f"model.initial_state: tension_field descends the energy, which "
+                         f"needs a linear solver with inertia; discretization.linear_solver "
+                         f"{name!r} resolves to {backend!r} on this machine (install "
+                         "pardiso or mumps, or use initial_state: auto)",
+                         path="discretization.linear_solver", value=backend,
+                         allowed="pardiso | mumps")
 
 
 def _check_state_validity(v: dict, rec: RunRecord) -> None:

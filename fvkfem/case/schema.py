@@ -235,9 +235,9 @@ class Model(Section):
                     "drop) or the flat pre-strained sheet; tension_field: one wrinkled state "
                     "at the case's values without a path: the scene's 2D tension-field "
                     "solution with wrinkles N = round(1.1 N_CM) about each drop (amplitude "
-                    "from its slack strain), relaxed by energy descent to a stable state; "
-                    "which of a drop's stable wrinkle numbers it ends at is set by that "
-                    "seed, not by a history (fvkfem.workflow.seed)")
+                    "from its slack strain), relaxed by energy descent to a stable state: "
+                    "the one in whose basin the seed lies, not the one a slow increase of "
+                    "the bendability would select (fvkfem.workflow.seed)")
 
 
 class Output(Section):
@@ -401,7 +401,8 @@ RULES: list[tuple[str, str]] = [
     ("model.tension_field", "not together with model.axisymmetric (two different models) "
                             "nor with a continuation (the tension field has no bending "
                             "to continue in)"),
-    ("model.initial_state", "tension_field needs at least one drop, the 2D FvK model "
+    ("model.initial_state", "tension_field needs at least one drop on a disc (no hole), "
+                            "the 2D FvK model "
                             "(not model.axisymmetric or model.tension_field), the full "
                             "sheet (sector none), element morley or argyris (an energy to "
                             "descend), a linear solver with inertia (not splu) and no "
@@ -534,6 +535,8 @@ def _seed_problems(case: Case) -> list[Problem]:
     ts = "model.initial_state"
     checks = [
         (not case.drops, "auto without drops (the seed's wrinkles are placed about drops)"),
+        (case.is_annulus, "auto on an annulus (the seed places wrinkles about drops only, "
+                          "not about the hole's own wrinkled zone)"),
         (m.axisymmetric or m.tension_field, "auto with model.axisymmetric or "
                                             "model.tension_field (the seed starts the 2D "
                                             "FvK model)"),

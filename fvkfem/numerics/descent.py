@@ -36,7 +36,8 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
                     rtol: float = 1e-10, atol: float = 1e-13, max_iter: int = 200,
                     metric=None, shift0: float | None = None, c1: float = 1e-4,
                     callback: Callable[[int, dict], None] | None = None,
-                    stall_window: int = STALL_WINDOW, history0: list[dict] | None = None
+                    stall_window: int = STALL_WINDOW, history0: list[dict] | None = None,
+                    on_state: Callable[[np.ndarray, list[dict], float], None] | None = None
                     ) -> NewtonResult:
     """Shifted (Levenberg-Marquardt) Newton that descends the energy to a local *minimum*.
 
@@ -56,6 +57,11 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
     itself have taken from ``history0[0]``'s state (:func:`descend_after_newton`): the
     tolerance is then relative to that state's residual, the stagnation window and the
     iteration count include them, and ``max_iter`` counts them too.
+
+    ``on_state(x, history, shift)``: called after every accepted step with the new state,
+    the records so far and the shift the next step starts from: what a later call needs
+    to continue exactly (``x0=x, history0=history, shift0=shift``; checkpoints of a long
+    descent). ``callback(iteration, record)`` gets the record only.
     """
     if getattr(problem, "saddle_point", False):
         raise NotImplementedError("minimize_energy needs an energy (not a mixed Lagrangian)")
@@ -179,9 +185,11 @@ def minimize_energy(problem, x0: np.ndarray, ctx: SolverContext | None = None, *
         history.append(rec)
         if callback:
             callback(it, rec)
-        ctx.iteration("descent", it, rec)
         if alpha == 1.0:
             mu = mu / 4.0 if mu > mu_min else 0.0
+        if on_state:
+            on_state(x, history, mu)
+        ctx.iteration("descent", it, rec)
     raise ConvergenceError(f"minimize_energy: no stable equilibrium after {max_iter} steps "
                            f"(|R| = {rn:.3e}, tol {tol:.3e}, shift {mu:.2e})",
                            iterations=max_iter, residual=rn, history=history, x=x)

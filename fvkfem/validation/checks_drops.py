@@ -8,7 +8,8 @@ reference phase). Each run is a full-sheet FvK state at ε⁻¹ on the mesh desi
 that tension field (:mod:`fvkfem.workflow.tft_mesh`): with ``initial_state: auto`` it is
 reached by continuation in bendability from below the onset; with ``tension_field`` it is
 the stable state the energy descent reaches from the tension field seeded with wrinkles
-(:mod:`fvkfem.workflow.seed`), no path. The summary's ``drops[k].errors.vs_tension_field_2d`` holds, per drop about its own centre:
+(:mod:`fvkfem.workflow.seed`), no path. The summary's
+``drops[k].errors.vs_tension_field_2d`` holds, per drop about its own centre:
 
 * ``hoop_mean_over_S``: the area mean of σ_θθ/S over the tension field's wrinkled zone
   (tension-field theory: 0, the compressive hoop stress is relaxed);

@@ -236,7 +236,7 @@ def reference_predictions(scene: Scene, ctx: SolverContext, *,
             ref.N_expected = WRINKLE_PREFACTOR * math.sqrt(L / scene.ell_bc)
         if needs_tension_field_reference(scene):
             _tension_field_zones(scene, ctx, ref, refinement)
-        if scene.seeded_start and ref.tension_field_state is None:
+        elif scene.seeded_start:        # (a failed zones solve is not repeated)
             _seed_field(scene, ctx, ref, refinement)
     elif scene.is_annulus:
         tf = lame_tension_field(scene.inner_tension, scene.outer_tension,

@@ -21,8 +21,16 @@ solve phase relaxes it by energy descent to a stable equilibrium:
   the energetically preferred wrinkle number.
 
 One state, not a path: a drop's wrinkles have a band of stable wrinkle numbers at one ε⁻¹
-(``validation/benchmarks/drops_interaction.md``), and which one the descent ends at is set
-by the seed, not by a history. The summary says so (event ``tension-field start``).
+(``validation/benchmarks/drops_interaction.md``). The descent ends at the stable state in
+whose basin the seed lies; no history selects it. Measured: on the two-drop sheet at
+ε⁻¹ = 300 the seed N = 14, 14 ended at 11, 12, the state the path reaches (energies equal
+to 1e-9); at 995 seeds of 18 and 20 ended at the same state, N = 18, 19
+(``validation/benchmarks/pipeline_drops.md``). The summary says where the state came
+from (``initial_state``, event ``tension-field start``).
+
+Each point of the sheet is wrinkled about its nearest drop centre: for equal drops the
+pattern switches on their bisector, where the descent then reshapes it. A drop with no
+tension-field zone (or too few directions to fit one) gets no wrinkles.
 """
 
 from __future__ import annotations
@@ -33,9 +41,10 @@ from typing import Any, Sequence
 import numpy as np
 
 from fvkfem.analysis.sampling import P2Sampler
-from fvkfem.analysis.tension_field_2d import wrinkle_indicator
+from fvkfem.analysis.tension_field_2d import TensionField2D, wrinkle_indicator
 from fvkfem.case.scene import Scene
-from fvkfem.errors import InputError
+from fvkfem.errors import NumericalError
+from fvkfem.fem import FvKProblem
 
 from .tft_mesh import SAFETY, drop_design
 
@@ -43,13 +52,15 @@ from .tft_mesh import SAFETY, drop_design
 SEED_FACTOR = SAFETY
 #: a point of the FvK mesh may lie outside the TFT mesh where both approximate the same
 #: curved boundary by different chords: evaluated in the nearest element when its
-#: smallest barycentric coordinate is at least -OUTSIDE (a fraction of the element)
-OUTSIDE = 0.5
+#: smallest barycentric coordinate is at least -OUTSIDE. The chord mismatch is about
+#: h / (8 R_out) of an edge element (~0.01 on the TFT meshes); 0.05 leaves a margin and
+#: still refuses a real geometry mismatch
+OUTSIDE = 0.05
 
 
 def wrinkle_amplitude(r: np.ndarray, slack: np.ndarray, N: int) -> np.ndarray:
     """A = 2 r √Δ / N: the amplitude whose hoop strain ⟨½ (r⁻¹ ∂_θ w)²⟩ = A² N²/(4 r²)
-    equals the slack strain Δ ≥ 0 (negative Δ: taut, no wrinkles)."""
+    equals the slack strain Δ ≥ 0 (Δ < 0: taut, no wrinkles)."""
     return 2.0 * np.asarray(r) * np.sqrt(np.maximum(slack, 0.0)) / float(N)
 
 
@@ -91,7 +102,8 @@ class Seed:
 def seed_numbers(scene: Scene, tft: dict[str, Any]) -> tuple[list[int | None],
                                                               list[float | None]]:
     """(N_k, N_CM,k) per drop from the TFT zones (``TensionField2D.to_dict()``, SI) at the
-    scene's bendability; None where TFT predicts no wrinkles about that drop."""
+    scene's bendability: N_k = max(2, round(SEED_FACTOR N_CM,k)); None where the tension
+    field gives that drop no zone (:func:`fvkfem.workflow.tft_mesh.drop_design`)."""
     numbers: list[int | None] = []
     ncm: list[float | None] = []
     drops = tft.get("drops") or []
@@ -102,39 +114,41 @@ def seed_numbers(scene: Scene, tft: dict[str, Any]) -> tuple[list[int | None],
     return numbers, ncm
 
 
-def tension_field_seed(problem: Any, scene: Scene, tf: Any,
+def tension_field_seed(problem: FvKProblem, scene: Scene, tf: TensionField2D,
                        numbers: Sequence[int | None] | None = None) -> Seed:
     """The seed state of ``problem`` (an FvKProblem of ``scene``) from the TFT solution
-    ``tf`` (:class:`fvkfem.analysis.tension_field_2d.TensionField2D` with its fields);
-    ``numbers`` overrides the wrinkle number per drop (default :func:`seed_numbers`)."""
+    ``tf`` (with its fields); ``numbers`` overrides the wrinkle number per drop (default
+    :func:`seed_numbers`; None everywhere: the tension field alone)."""
     if tf is None or tf.problem is None or tf.x is None:
-        raise InputError("model.initial_state: tension_field needs the scene's 2D tension-"
-                         "field solution with its fields", path="model.initial_state",
-                         value="tension_field", allowed="auto")
+        raise NumericalError("the tension-field seed needs the 2D tension-field solution "
+                             "with its fields (solve_tension_field_2d(keep_fields=True))")
     n_auto, ncm = seed_numbers(scene, tf.to_dict())
     numbers = list(n_auto if numbers is None else numbers)
     Q, xq = tf.problem, tf.x
     u_full, z_full = Q.split(xq)
-    slack = -wrinkle_indicator(Q, Q.quadrature_fields(xq))     # Δ = -(e2 + nu e1)
-    (ux, bx), (uy, by) = Q.basis_u.split(u_full)
-    su = P2Sampler(bx, k=48, outside=OUTSIDE)
-    sw = P2Sampler(Q.basis_w, k=48, outside=OUTSIDE)
+    q = tf.quadrature if tf.quadrature is not None else Q.quadrature_fields(xq)
+    # Δ = -(e2 + nu e1) where wrinkled; in a slack zone (e1 <= 0) the indicator keeps
+    # min(chi, e1), so Δ >= -e1 there
+    slack = -wrinkle_indicator(Q, q)
+    (ux, _), (uy, _) = Q.basis_u.split(u_full)
+    # one sampler: the components' scalar P2 bases and zeta's have the same DOF layout
+    samp = P2Sampler(Q.basis_w, k=48, outside=OUTSIDE)
     centers = [tuple(d.center) for d in scene.drops_nd]
 
-    def at(sampler, values, X):
-        return sampler(values, X.reshape(2, -1)).reshape(X.shape[1:])
+    def at(values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        return samp(values, X.reshape(2, -1)).reshape(X.shape[1:])
 
-    def fu(X):       # the two components share the scalar P2 mesh and DOF layout
-        return np.array([at(su, ux, X), at(su, uy, X)])
+    def fu(X: np.ndarray) -> np.ndarray:
+        return np.array([at(ux, X), at(uy, X)])
 
-    def fw(X):
-        return at(sw, z_full, X) + wrinkle_seed(X, centers, numbers, at(sw, slack, X))
+    def fw(X: np.ndarray) -> np.ndarray:
+        return at(z_full, X) + wrinkle_seed(X, centers, numbers, at(slack, X))
 
     y = np.zeros(problem.Ntot)
     y[: problem.Nu] = problem.basis_u.project(fu)
     y[problem.Nu:problem.Nu + problem.Nw] = problem.basis_w.project(fw)
-    notes = [f"drop {k + 1}: TFT predicts no wrinkles; seeded without"
-             for k, N in enumerate(numbers) if not N]
+    notes = [f"drop {k + 1}: the tension field gives it no wrinkled zone; no wrinkles "
+             "seeded about it" for k, N in enumerate(numbers) if not N]
     return Seed(problem.restrict(problem.apply_bc(y)), numbers, ncm, notes)
 
 

@@ -59,38 +59,79 @@ def single_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext
 
 
 #: iterations of the descent from a tension-field seed (two_drops_seeded at 208k DOFs
-#: took 114 with N = 18 seeded, most of them a slow slide of the pattern at |R| ~ 1e-5;
+#: took 114, most of them a slow slide of the pattern at |R| ~ 1e-6..1e-4;
 #: validation/benchmarks/pipeline_drops.md)
 SEED_MAX_ITER = 600
+#: seconds between checkpoints of that descent (and one at its end or failure)
+SEED_CHECKPOINT_S = 60.0
 
 
 def seeded_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext,
-                 rec: RunRecord, events: list[dict]) -> np.ndarray:
+                 rec: RunRecord, ckpt: Checkpoints, events: list[dict]) -> np.ndarray:
     """``model.initial_state: tension_field``: energy descent from the tension-field seed
-    (:mod:`fvkfem.workflow.seed`) to a stable state at the case's values."""
+    (:mod:`fvkfem.workflow.seed`) to a stable state at the case's values.
+
+    The descent's state is checkpointed every ``SEED_CHECKPOINT_S`` (``--resume``
+    continues from the last one) and when it fails (the error names the file)."""
     if ref.tension_field_state is None:
         raise NumericalError("model.initial_state: tension_field: the scene's 2D tension "
                              "field was not solved (see the diagnostics), so there is no "
                              "seed; run with initial_state: auto and a bendability path")
-    seed = tension_field_seed(P, scene, ref.tension_field_state)
-    for note in seed.notes:
-        rec.diagnose(f"initial state: {note}")
-    rec.log("initial state: the 2D tension field with wrinkles N = "
-            + ", ".join("-" if n is None else str(n) for n in seed.numbers)
-            + " (per drop), relaxed by energy descent")
-    E = scene.Y * scene.length_scale ** 2
-    e_seed = P.energy(seed.x)
-    res = minimize_energy(P, seed.x, ctx, max_iter=SEED_MAX_ITER)
-    final = _final_stability(P, res.inertia, res.zero_modes,
-                             "the final state: the energy minimum reached by descent from "
-                             "the tension-field seed (no path; model.initial_state)")
-    events.append({"event": "tension-field start", **seed.to_dict(),
-                   "descent_iterations": int(res.iterations),
-                   "energy_seed": e_seed * E, "energy": P.energy(res.x) * E,
-                   "note": "one state at the case's values, not a path: the wrinkle number "
-                           "it ends at is one of the stable ones, set by the seed"})
-    rec.update(newton_iterations=int(res.iterations), initial_state=seed.to_dict(),
-               stability={"final_state": final}, events=clean_events(events))
+    resumed = ckpt.resumed if ckpt.resumed is not None and \
+        ckpt.resumed["state"].get("kind") == "descent" else None
+    kw: dict[str, Any] = {}
+    if resumed is not None:
+        st = resumed["state"]
+        info, x0 = dict(st["seed"]), resumed["x"]
+        kw = {"history0": list(st["history"]), "shift0": float(st["shift"])}
+        rec.log(f"initial state: the descent's checkpoint after {len(st['history']) - 1} "
+                "iterations (--resume)")
+    else:
+        seed = tension_field_seed(P, scene, ref.tension_field_state)
+        for note in seed.notes:
+            rec.diagnose(f"initial state: {note}")
+        info, x0 = seed.to_dict(), seed.x
+        info["energy_seed"] = P.energy(seed.x)
+        rec.log("initial state: the 2D tension field with wrinkles N = "
+                + ", ".join("-" if n is None else str(n) for n in seed.numbers)
+                + " (per drop), relaxed by energy descent")
+    rec.update(initial_state=info)          # before the descent: a failed run keeps it
+    last = [time.perf_counter()]
+
+    def save(x: np.ndarray, history: list[dict], shift: float, force: bool = False) -> None:
+        """Checkpoint the descent (what minimize_energy needs to continue exactly)."""
+        if force or time.perf_counter() - last[0] >= SEED_CHECKPOINT_S:
+            h = history[-1]
+            ckpt.steps.append({"kind": "descent", "iteration": h.get("iteration"),
+                               "residual": h.get("residual"), "energy": h.get("energy")})
+            ckpt.save(x, {"kind": "descent", "seed": info, "shift": shift,
+                          "history": history}, {})
+            last[0] = time.perf_counter()
+
+    try:
+        res = minimize_energy(P, x0, ctx, max_iter=SEED_MAX_ITER, on_state=save, **kw)
+    except ConvergenceError as exc:
+        x_last, hist = exc.details.get("x"), exc.details.get("history")
+        if x_last is not None and hist:
+            save(x_last, hist, float(hist[-1].get("shift") or 0.0), force=True)
+            exc.args = (f"{exc.args[0]}; its last state is checkpointed in {ckpt.dir} "
+                        "(fvkfem run --resume continues the descent)",)
+        raise
+    history = res.history[-1] if res.history else {}
+    info.update(descent_iterations=int(res.iterations),
+                residual=float(res.residual_norm), energy=P.energy(res.x),
+                descent_end=history.get("mode") or "converged",
+                energy_unit="Y L^2 (problem units, as the path's events)")
+    events.append({"event": "tension-field start", **info,
+                   "note": "one state at the case's values, not a path: the stable state "
+                           "the energy descent reaches from the seed, not the one a slow "
+                           "increase of the bendability would select"})
+    rec.update(newton_iterations=int(res.iterations), initial_state=info,
+               events=clean_events(events))
+    if scene.needs_stability:
+        rec.update(stability={"final_state": _final_stability(
+            P, res.inertia, res.zero_modes, "the final state: the energy minimum reached "
+            "by descent from the tension-field seed (no path; model.initial_state)")})
     return res.x
 
 
@@ -529,7 +570,7 @@ def solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext, rec: 
         x = load_run(P, scene, ref, ctx, rec, ckpt)
         events = list(rec.summary.get("events") or [])
     elif scene.seeded_start:
-        x = seeded_solve(P, scene, ref, ctx, rec, events)
+        x = seeded_solve(P, scene, ref, ctx, rec, ckpt, events)
     else:
         x = single_solve(P, scene, ref, ctx, rec)
     if driver != "bendability" and scene.needs_stability and not scene.seeded_start:
