@@ -57,8 +57,12 @@ def _hash_tree(root: str) -> str:
 
 def source_hash(root: str | Path | None = None) -> str:
     """SHA-256 of every ``*.py`` under ``root`` (default: the fvkfem package), path +
-    content in sorted path order; computed once per process for each root."""
-    return _hash_tree(str(Path(root).resolve() if root is not None else PACKAGE_ROOT))
+    content in sorted path order; computed once per process for each root, together
+    with :func:`git_state`: a run's stamp names the commit of the sources it hashed at
+    its start, not the commit the checkout has moved to by the time it ends."""
+    r = str(Path(root).resolve() if root is not None else PACKAGE_ROOT)
+    _git_tree(r)
+    return _hash_tree(r)
 
 
 @functools.lru_cache(maxsize=None)

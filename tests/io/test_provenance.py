@@ -121,6 +121,26 @@ def test_git_state_names_the_commit_and_changes_to_the_sources(tmp_path):
     assert _git_state(root) == (_git(repo, "rev-parse", "HEAD"), False) != (head, False)
 
 
+@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
+def test_the_commit_is_the_one_of_the_hashed_sources_not_of_the_end_of_the_run(tmp_path):
+    """A run hashes its sources at its start; a commit made while it runs (the checkout
+    moves on) must not be named as the code that ran."""
+    repo = tmp_path / "repo"
+    root = _tree(repo)
+    _git(repo, "init", "-q")
+    _git(repo, "add", ".")
+    _git(repo, "commit", "-qm", "first")
+    first = _git(repo, "rev-parse", "HEAD")
+    pv._git_tree.cache_clear()
+    pv._hash_tree.cache_clear()
+    hashed = pv.source_hash(root)                  # the run starts
+    (root / "sub" / "b.py").write_text("y = 4\n")
+    _git(repo, "commit", "-qam", "second")         # the checkout moves on meanwhile
+    assert _git(repo, "rev-parse", "HEAD") != first
+    assert pv.git_state(root) == (first, False)    # the stamp at the run's end
+    assert pv.source_hash(root) == hashed
+
+
 def test_the_stamp_names_commit_and_dates_and_old_stamps_still_read(tmp_path):
     pv._git_tree.cache_clear()
     stamp = pv.Stamp.now("k2", {}, "ok", 2.0, started="2026-01-02T03:04:05+00:00")
