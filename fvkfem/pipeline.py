@@ -38,7 +38,6 @@ from fvkfem.errors import (FvkError, InputError, Interrupted, ModelValidityError
                            NumericalError)
 from fvkfem.io.results import RunRecord, abandoned_run, save_npz
 from fvkfem.numerics.context import Observer, SolverContext
-from fvkfem.numerics.linear import BACKENDS, resolve_backend
 from fvkfem.workflow import mesh, output
 from fvkfem.workflow.analyse import analyse_state
 from fvkfem.workflow.axisymmetric import run_axisymmetric
@@ -232,13 +231,13 @@ def _check_backend(scene: Scene) -> None:
     if not scene.seeded_start:
         return
     name = scene.discretization.linear_solver
-    backend = resolve_backend(name)
-    if not BACKENDS[backend].has_inertia:
+    ctx = SolverContext(name)
+    if not ctx.has_inertia:
         raise InputError(f"model.initial_state: tension_field descends the energy, which "
                          f"needs a linear solver with inertia; discretization.linear_solver "
-                         f"{name!r} resolves to {backend!r} on this machine (install "
+                         f"{name!r} resolves to {ctx.backend!r} on this machine (install "
                          "pardiso or mumps, or use initial_state: auto)",
-                         path="discretization.linear_solver", value=backend,
+                         path="discretization.linear_solver", value=ctx.backend,
                          allowed="pardiso | mumps")
 
 

@@ -194,3 +194,19 @@ def test_an_interrupted_descent_resumes_to_the_same_state(seeded, tmp_path, monk
     assert ev["descent_iterations"] == ev0["descent_iterations"]
     for a, b in zip(r["drops"], seeded["drops"]):
         assert a["T_I"] == pytest.approx(b["T_I"], rel=1e-8)
+
+
+def test_a_solver_without_inertia_is_refused_before_any_computation(tmp_path, monkeypatch):
+    """``linear_solver: auto`` resolves to splu where neither PARDISO nor MUMPS is
+    installed: the seeded start's descent needs the inertia, so the run is refused with
+    the key path before the tension field is solved."""
+    import fvkfem.numerics.context as context
+    from fvkfem.errors import InputError
+
+    monkeypatch.setattr(context, "resolve_backend", lambda name: "splu")
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as info:
+        pipeline.run(_case_file(tmp_path), out, verbose=False, refinement=0.3,
+                     allow_coarse=True)
+    assert info.value.path == "discretization.linear_solver" and "'splu'" in str(info.value)
+    assert not (out / "summary.json").exists()
