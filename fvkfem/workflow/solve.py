@@ -117,6 +117,7 @@ def seeded_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext
             exc.args = (f"{exc.args[0]}; its last state is checkpointed in {ckpt.dir} "
                         "(fvkfem run --resume continues the descent)",)
         raise
+    save(res.x, res.history, 0.0, force=True)        # the end state: --resume skips it all
     history = res.history[-1] if res.history else {}
     info.update(descent_iterations=int(res.iterations),
                 residual=float(res.residual_norm), energy=P.energy(res.x),

@@ -149,6 +149,7 @@ def seeded(tmp_path_factory):
                "0.3", "--allow-coarse"])
     s = json.loads((out / "summary.json").read_text())
     assert rc == 0, s.get("reason")
+    s["_checkpoints"] = json.loads((out / "checkpoints" / "manifest.json").read_text())
     return s
 
 
@@ -167,6 +168,10 @@ def test_the_seeded_run_ends_at_a_stable_state_below_its_seed(seeded):
     assert s["initial_state"]["seeded_numbers"] == ev["seeded_numbers"]
     for d in s["drops"]:     # every drop wrinkled, measured about its own centre
         assert d["wrinkles"] is not None and d["wrinkles"]["number"] >= 10
+    # the end state is checkpointed (an interruption after the descent loses nothing)
+    last = s["_checkpoints"]["steps"][-1]
+    assert last["kind"] == "descent" and last["iteration"] == ev["descent_iterations"]
+    assert last["residual"] == pytest.approx(ev["residual"])
 
 
 class _StopAt(Observer):
