@@ -43,7 +43,8 @@ from fvkfem.validation.checks_fem import fit_rate
 from fvkfem.validation.checks_wrinkles import _p, _plt, _workdir
 from fvkfem.validation.runner import CheckResult, save_figure
 
-__all__ = ["with_bendability", "two_drop_case", "fvk_cases", "drop_errors", "check_two_drops_tft"]
+__all__ = ["with_bendability", "two_drop_case", "fvk_cases", "drop_errors",
+           "check_two_drops_tft"]
 
 #: the per-drop errors against the tension field that must fall with ε (summary keys)
 QUANTITIES: tuple[str, ...] = ("hoop_mean_over_S", "L_O_stress_mean_abs", "L_I_stress_mean_abs")

@@ -27,7 +27,7 @@ from fvkfem.analysis.measure import mode_classifier, sampling_annulus, wrinkle_m
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.case.parameters import PARAMETERS
 from fvkfem.case.scene import Scene
-from fvkfem.errors import BudgetExceeded, ConvergenceError, NumericalError
+from fvkfem.errors import BudgetExceeded, ConvergenceError
 from fvkfem.fem import FvKProblem
 from fvkfem.io.results import RunRecord
 from fvkfem.numerics.arclength import ArclengthState, pseudo_arclength
@@ -73,10 +73,6 @@ def seeded_solve(P: FvKProblem, scene: Scene, ref: Reference, ctx: SolverContext
 
     The descent's state is checkpointed every ``SEED_CHECKPOINT_S`` (``--resume``
     continues from the last one) and when it fails (the error names the file)."""
-    if ref.tension_field_state is None:
-        raise NumericalError("model.initial_state: tension_field: the scene's 2D tension "
-                             "field was not solved (see the diagnostics), so there is no "
-                             "seed; run with initial_state: auto and a bendability path")
     resumed = ckpt.resumed if ckpt.resumed is not None and \
         ckpt.resumed["state"].get("kind") == "descent" else None
     kw: dict[str, Any] = {}
