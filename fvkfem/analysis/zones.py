@@ -12,6 +12,14 @@ star-shaped region L_I(θ) < |x − c| < L_O(θ) about its centre c, θ the pola
 * :func:`stress_extent_windows` — the stress-based extent per angular window: the
   window's σ_θθ, area-averaged in radial bins, and the interval around the contact line
   where it is compressive (linear interpolation of the sign changes);
+* :func:`outer_field_extent_windows` — the outer-field reading per window: the window's
+  bin-averaged σ_θθ over the taut band beyond the zone, r ∈ [(L_ref + ρ)/2, 0.98 ρ]
+  (L_ref the reference zone's edge in the window, ρ the room along the window before
+  the sheet's edge or another drop's zone, :func:`window_room`), fitted by
+  σ_θθ = A − B/r² and read as its zero (B/A)^{1/2}: the per-window form of the Lamé fit
+  of :mod:`fvkfem.analysis.tension_field` (hoop stress only; the outer field of a 2D
+  scene is not Lamé, so the same reading applied to the tension field's own stresses
+  says in which windows it stands for the zone's edge);
 * :func:`amplitude_extent_windows` — the amplitude-based extent per window: w sampled on
   a polar grid of the window, a linear trend in θ removed at each radius (the smooth
   deflection), the rms over θ is the wrinkle amplitude a(r); the contiguous interval
@@ -160,14 +168,10 @@ def _interval(r: np.ndarray, v: np.ndarray, anchor: float) -> tuple[float, float
     return lo, hi
 
 
-def stress_extent_windows(q: dict, center: Sequence[float], R: float, r_edges: np.ndarray,
-                          *, exclude: float = 0.0, n: int = N_WINDOWS,
-                          elements: np.ndarray | None = None
-                          ) -> tuple[np.ndarray, np.ndarray]:
-    """Per window, (L_I, L_O): the compressive interval of the bin-averaged σ_θθ about
-    ``center`` around the contact line r = R (``exclude``: bins whose centre lies within
-    it of R are dropped, the bending layer's kink); ``elements`` restricts the points
-    (e.g. to exclude other drops' wet discs)."""
+def _window_profiles(q: dict, center: Sequence[float], r_edges: np.ndarray, n: int,
+                     elements: np.ndarray | None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per window, (area-weighted mean r, area-weighted mean σ_θθ) in the radial bins
+    ``r_edges`` (NaN in empty bins)."""
     X = np.asarray(q["x"])
     s = hoop_stress(q, center)
     a = np.asarray(q["dx"])
@@ -179,21 +183,92 @@ def stress_extent_windows(q: dict, center: Sequence[float], R: float, r_edges: n
     b = np.digitize(r, r_edges) - 1
     nb = r_edges.size - 1
     ok = (b >= 0) & (b < nb)
-    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
-    mids = 0.5 * (r_edges[1:] + r_edges[:-1])
-    keep = np.abs(mids - R) >= exclude
+    out = []
     for j in range(n):
         sel = ok & (w == j)
-        num = np.bincount(b[sel], weights=(s * a)[sel], minlength=nb)
         den = np.bincount(b[sel], weights=a[sel], minlength=nb)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            prof = np.where(den > 0, num / den, np.nan)
+        num = np.bincount(b[sel], weights=(s * a)[sel], minlength=nb)
         rr = np.bincount(b[sel], weights=(r * a)[sel], minlength=nb)
         with np.errstate(invalid="ignore", divide="ignore"):
-            rm = np.where(den > 0, rr / den, np.nan)
+            out.append((np.where(den > 0, rr / den, np.nan), np.where(den > 0, num / den, np.nan)))
+    return out
+
+
+def stress_extent_windows(q: dict, center: Sequence[float], R: float, r_edges: np.ndarray,
+                          *, exclude: float = 0.0, n: int = N_WINDOWS,
+                          elements: np.ndarray | None = None
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """Per window, (L_I, L_O): the compressive interval of the bin-averaged σ_θθ about
+    ``center`` around the contact line r = R (``exclude``: bins whose centre lies within
+    it of R are dropped, the bending layer's kink); ``elements`` restricts the points
+    (e.g. to exclude other drops' wet discs)."""
+    mids = 0.5 * (r_edges[1:] + r_edges[:-1])
+    keep = np.abs(mids - R) >= exclude
+    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
+    for j, (rm, prof) in enumerate(_window_profiles(q, center, r_edges, n, elements)):
         m = keep & np.isfinite(prof)
         lo[j], hi[j] = _interval(rm[m], prof[m], R)
     return lo, hi
+
+
+@dataclass(frozen=True)
+class Disc:
+    """An obstacle for :func:`window_room`: the disc |x − center| < radius."""
+
+    center: tuple[float, float]
+    radius: float
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.hypot(np.asarray(x) - self.center[0], np.asarray(y) - self.center[1]) \
+            < self.radius
+
+
+def window_room(center: Sequence[float], outer_radius: float,
+                others: Sequence["PolarZone | Disc"] = (), *, n: int = N_WINDOWS,
+                step: float = 0.01) -> np.ndarray:
+    """Per window, the room ρ: the shortest distance from ``center`` along the window's
+    two edge rays and its centre ray to the sheet's edge |x| = ``outer_radius`` or into
+    one of the ``others`` (other drops' zones or discs; sampled every ``step``)."""
+    c = np.asarray(center, float)
+    room = np.full(n, np.inf)
+    for j in range(n):
+        for th in 2.0 * np.pi * np.array([j, j + 0.5, j + 1.0]) / n:
+            e = np.array([math.cos(th), math.sin(th)])
+            p = float(c @ e)
+            rho = -p + math.sqrt(max(p * p - float(c @ c) + outer_radius**2, 0.0))
+            t = np.arange(step, rho, step)
+            pts = c[:, None] + e[:, None] * t
+            for z in others:
+                inside = np.nonzero(z.contains(pts[0], pts[1]))[0]
+                if inside.size:
+                    rho = min(rho, float(t[inside[0]]))
+            room[j] = min(room[j], rho)
+    return room
+
+
+def outer_field_extent_windows(q: dict, center: Sequence[float], r_edges: np.ndarray,
+                               L_ref: np.ndarray, room: np.ndarray, *, n: int = N_WINDOWS,
+                               elements: np.ndarray | None = None, min_bins: int = 6
+                               ) -> tuple[np.ndarray, np.ndarray]:
+    """Per window, (L, relative rms misfit): σ_θθ = A − B/r² least-squares fitted to the
+    window's bin-averaged hoop stress on r ∈ [(L_ref + ρ)/2, 0.98 ρ] and L = (B/A)^{1/2}
+    (module docstring). NaN where the band is empty (ρ ≤ L_ref), has fewer than
+    ``min_bins`` bins, or the fit has no zero (A ≤ 0 or B ≤ 0)."""
+    L, misfit = np.full(n, np.nan), np.full(n, np.nan)
+    for j, (rm, prof) in enumerate(_window_profiles(q, center, r_edges, n, elements)):
+        if not (np.isfinite(L_ref[j]) and np.isfinite(room[j]) and room[j] > L_ref[j]):
+            continue
+        lo, hi = 0.5 * (L_ref[j] + room[j]), 0.98 * room[j]
+        sel = np.isfinite(prof) & (rm >= lo) & (rm <= hi)
+        if sel.sum() < min_bins:
+            continue
+        M = np.c_[np.ones(int(sel.sum())), -1.0 / rm[sel] ** 2]
+        (A, B), *_ = np.linalg.lstsq(M, prof[sel], rcond=None)
+        res = M @ [A, B] - prof[sel]
+        misfit[j] = float(np.sqrt(np.mean(res**2) / max(np.mean(prof[sel] ** 2), 1e-300)))
+        if A > 0.0 and B > 0.0:
+            L[j] = float(np.sqrt(B / A))
+    return L, misfit
 
 
 def amplitude_extent_windows(wfun: Callable[[np.ndarray], np.ndarray],

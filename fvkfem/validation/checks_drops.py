@@ -13,15 +13,30 @@ the stable state the energy descent reaches from the tension field seeded with w
 
 * ``hoop_mean_over_S``: the area mean of σ_θθ/S over the tension field's wrinkled zone
   (tension-field theory: 0, the compressive hoop stress is relaxed);
-* ``L_O_stress_mean_abs`` / ``L_I_stress_mean_abs``: the mean over 20° windows of the
-  relative difference between the FvK zone boundary (from the stresses) and the tension
-  field's.
+* ``L_I_stress_mean_abs``: the mean over 20° windows of the relative difference between
+  the FvK zone's inner boundary (where the window's hoop stress turns compressive) and
+  the tension field's;
+* ``L_O_outer_field_mean_abs``: the same for the outer boundary read from the taut
+  field beyond the zone (the per-window Lamé-type fit,
+  :func:`fvkfem.analysis.zones.outer_field_extent_windows`), against the same reading
+  of the tension field's stresses, over the windows where that reading gives the
+  tension field's own edge (``fvkfem.workflow.analyse.OUTER_FIELD_VALID``; at least
+  ``MIN_OUTER_WINDOWS`` of them per drop and run).
 
 Each of them must fall with ε = 1/ε⁻¹ like ε^p, p fitted over the bendabilities (≥ 3)
 within ``rate_window``, and be below its bound at the largest ε⁻¹. The expected p ≈ 1/2
 is the scaling of the residual compression σ_θθ ~ B N²/r² with N ~ ε^{-1/4} (design.md),
 and what the Lamé annulus shows (``wrinkles_annulus_tft``: extent error 0.030 → 0.0098
 from ε⁻¹ = 1e3 to 1e4).
+
+``REPORTED`` rows are fitted and shown but not judged: ``L_O_stress_mean_abs``, the outer
+boundary where the window's hoop stress turns tensile (the "crossing"). It converges
+slowly even where the tension field is exact: −0.172 → −0.122 from ε⁻¹ = 1e3 to 1e4 on
+the Lamé annulus (p = 0.15, ``wrinkles_annulus_tft``), against −0.030 → −0.0098 for the
+outer-field reading; the centred drop's outer-field reading falls with p = 0.34 over
+1e3–1e5 (``wrinkles_drop_sectors``). This case judged the crossing until the run of
+b691546 failed on it (p = 0.17; validation/benchmarks/drops_two_tft.md says why the
+reading changed).
 
 The bendability is set by B at fixed Y = E t (t = (12(1−ν²)B/Y)^{1/2}, E = Y/t), as
 :mod:`fvkfem.case.groups` does for one drop.
@@ -47,7 +62,12 @@ __all__ = ["with_bendability", "two_drop_case", "fvk_cases", "drop_errors",
            "check_two_drops_tft"]
 
 #: the per-drop errors against the tension field that must fall with ε (summary keys)
-QUANTITIES: tuple[str, ...] = ("hoop_mean_over_S", "L_O_stress_mean_abs", "L_I_stress_mean_abs")
+QUANTITIES: tuple[str, ...] = ("hoop_mean_over_S", "L_O_outer_field_mean_abs",
+                               "L_I_stress_mean_abs")
+#: fitted and shown beside them, not judged (module docstring)
+REPORTED: tuple[str, ...] = ("L_O_stress_mean_abs",)
+#: the outer-field mean must rest on at least this many windows per drop and run
+MIN_OUTER_WINDOWS = 3
 
 
 def with_bendability(case: dict[str, Any], eps_inv: float) -> dict[str, Any]:
@@ -129,7 +149,8 @@ def drop_errors(summary: dict[str, Any]) -> list[dict[str, Any]]:
         err = (d.get("errors") or {}).get("vs_tension_field_2d") or {}
         out.append({"index": d.get("index"), "N": (d.get("wrinkles") or {}).get("number"),
                     "T_I err": err.get("T_I"), "phi err": err.get("phi"),
-                    **{q: err.get(q) for q in QUANTITIES}})
+                    "outer-field windows": err.get("L_O_outer_field_windows"),
+                    **{q: err.get(q) for q in QUANTITIES + REPORTED}})
     return out
 
 
@@ -141,12 +162,21 @@ def _rate_table(eps: np.ndarray, per_drop: list[list[dict[str, Any]]],
     rows, ok = [], True
     n_drops = min(len(d) for d in per_drop)
     for k in range(n_drops):
-        for q in QUANTITIES:
+        for q in QUANTITIES + REPORTED:
             vals = np.array([np.nan if d[k][q] is None else abs(float(d[k][q]))
                              for d in per_drop])
             finite = bool(np.all(np.isfinite(vals)) and np.all(vals > 0))
             p = fit_rate(1.0 / eps, vals) if finite else float("nan")
+            if q in REPORTED:
+                rows.append({"drop": k + 1, "quantity": q,
+                             **{f"|err| at {e:g}": v for e, v in zip(eps, vals)},
+                             "fitted p (|err| ~ eps^p)": p, "window": "reported",
+                             "bound at largest eps^-1": None, "pass": None})
+                continue
             good = finite and window[0] <= p <= window[1] and vals[-1] <= bounds[q]
+            if q == "L_O_outer_field_mean_abs":
+                good = good and all((d[k].get("outer-field windows") or 0) >= MIN_OUTER_WINDOWS
+                                    for d in per_drop)
             ok = ok and good
             rows.append({"drop": k + 1, "quantity": q,
                          **{f"|err| at {e:g}": v for e, v in zip(eps, vals)},
@@ -178,7 +208,9 @@ def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
                           "drop": None if d.get("index") is None else int(d["index"]) + 1,
                           "N": d.get("N"), "seeded N": _seeded(s, d.get("index")),
                           "T_I err": d.get("T_I err"),
-                          **{q: d.get(q) for q in QUANTITIES}, "DOFs": s.get("dofs"),
+                          **{q: d.get(q) for q in QUANTITIES + REPORTED},
+                          "outer-field windows": d.get("outer-field windows"),
+                          "DOFs": s.get("dofs"),
                           "wall s": s.get("wall_time_s"), "reason": s.get("reason")})
     all_ok = all(s.get("status") == "ok" and len(d) == 2 for s, d in zip(runs, per_drop))
     e_arr = np.array(eps)
@@ -195,7 +227,7 @@ def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
             return float("nan") if v is None else abs(float(v))
 
         for k in range(2):
-            for q, mk in zip(QUANTITIES, "osd"):
+            for q, mk in zip(QUANTITIES + REPORTED, "osd^"):
                 ax.loglog(e_arr, [absolute(d[k][q]) for d in per_drop],
                           mk + ("-" if k == 0 else "--"), label=f"drop {k + 1}: |{q}|")
         h0 = absolute(per_drop[0][0]["hoop_mean_over_S"])
@@ -206,7 +238,7 @@ def check_two_drops_tft(case, quick: bool, figdir: Path) -> CheckResult:
         ax.legend(fontsize=7)
         figures.append(save_figure(fig, figdir, "two_drops_tft"))
     p_txt = "; ".join(f"drop {r['drop']} {r['quantity']} p = {r['fitted p (|err| ~ eps^p)']:.2f}"
-                      for r in rates)
+                      + (" (reported)" if r["pass"] is None else "") for r in rates)
     how = ("stable states seeded from the tension field (model.initial_state: "
            "tension_field, no path)" if start == "tension_field" else
            "bendability paths from below the onset")

@@ -34,8 +34,9 @@ from fvkfem.analysis.resolution import amplitude_error, elements_per_wavelength
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.analysis.tension_field import stress_extent
 from fvkfem.analysis.wrinkles import AzimuthalSpectrum, analyse_wrinkles, azimuthal_spectrum
-from fvkfem.analysis.zones import (PolarZone, amplitude_extent_windows, hoop_in_zone,
-                                   stress_extent_windows, window_centres)
+from fvkfem.analysis.zones import (Disc, PolarZone, amplitude_extent_windows, hoop_in_zone,
+                                   outer_field_extent_windows, stress_extent_windows,
+                                   window_centres, window_room)
 from fvkfem.case.scene import Scene
 from fvkfem.fem import FvKProblem
 from fvkfem.geometry import MeshBundle
@@ -216,11 +217,53 @@ def drop_reference_summary(scene: Scene, ref: Reference, k: int) -> dict[str, An
     return out
 
 
+#: the outer-field reading (:func:`fvkfem.analysis.zones.outer_field_extent_windows`)
+#: stands for the zone's edge in a window where, applied to the tension field's own
+#: stresses, it gives the tension field's edge there within this (relative): where the
+#: taut field beyond the zone is close enough to Lamé's (decided from the reference alone)
+OUTER_FIELD_VALID = 0.03
+
+
+def _outer_field_windows(q: dict, scene: Scene, ref: Reference, k: int, zone: PolarZone,
+                         t_hi: np.ndarray, elements: np.ndarray, ell: float) -> dict | None:
+    """Drop ``k``'s outer-field reading per window, of the FvK state and of the tension
+    field, and the windows where it is valid (``OUTER_FIELD_VALID``); problem units."""
+    st = ref.tension_field_state
+    tq = getattr(st, "quadrature", None)
+    if tq is None:
+        return None
+    L = scene.length_scale
+    others: list[Any] = []
+    for j, d in enumerate(ref.tension_field_2d["drops"]):
+        if j == k:
+            continue
+        z = PolarZone.from_tension_field(d, L)
+        if z is not None:
+            others.append(z)
+        dn = scene.drops_nd[j]
+        others.append(Disc(tuple(dn.center), dn.radius + 6.0 * ell))
+    n = t_hi.size
+    room = window_room(zone.center, scene.outer_radius_nd, others, n=n,
+                       step=scene.drops_nd[k].radius / 100.0)
+    R = scene.drops_nd[k].radius
+    finite = room[np.isfinite(room)]
+    if finite.size == 0:
+        return None
+    edges = np.arange(0.25 * R, float(finite.max()), R / 40.0)
+    fvk, misfit = outer_field_extent_windows(q, zone.center, edges, t_hi, room, n=n,
+                                             elements=elements)
+    tft, tft_misfit = outer_field_extent_windows(tq, zone.center, edges, t_hi, room, n=n)
+    with np.errstate(invalid="ignore"):
+        valid = np.isfinite(tft) & (np.abs(tft / t_hi - 1.0) <= OUTER_FIELD_VALID)
+    return {"fvk": fvk, "tft": tft, "valid": valid, "room": room, "misfit": misfit,
+            "tft_misfit": tft_misfit}
+
+
 def tension_field_comparison(q: dict, wfun, scene: Scene, ref: Reference, k: int,
                              elements: np.ndarray, ell: float) -> dict | None:
     """Drop ``k`` of the state against its 2D tension-field zone (module docstring):
     hoop stress inside the zone, extents per angular window (stress- and amplitude-based,
-    and the tension field's), SI."""
+    the outer-field reading, and the tension field's), SI."""
     L = scene.length_scale
     zone = PolarZone.from_tension_field(ref.tension_field_2d["drops"][k], L)
     if zone is None:
@@ -239,20 +282,38 @@ def tension_field_comparison(q: dict, wfun, scene: Scene, ref: Reference, k: int
     except ValueError:          # a grid point off the sheet (polygonal edge): no reading
         a_lo = a_hi = np.full(s_lo.shape, np.nan)
     t_lo, t_hi = zone.windows(s_lo.size)
+    of = _outer_field_windows(q, scene, ref, k, zone, t_hi, elements, ell)
 
-    def si(v):
-        return [None if not np.isfinite(x) else float(x) * L for x in v]
+    def si(v, mask=None):
+        return [None if not np.isfinite(x) or (mask is not None and not mask[i])
+                else float(x) * L for i, x in enumerate(v)]
+    windows: dict[str, Any] = {"angle": window_centres(s_lo.size).tolist(),
+                               "tension_field": {"L_I": si(t_lo), "L_O": si(t_hi)},
+                               "stress": {"L_I": si(s_lo), "L_O": si(s_hi)},
+                               "amplitude": {"L_I": si(a_lo), "L_O": si(a_hi)}}
+    if of is not None:
+        windows["outer_field"] = {
+            "L_O": si(of["fvk"], of["valid"]), "tension_field_L_O": si(of["tft"], of["valid"]),
+            "all": {"L_O": si(of["fvk"]), "tension_field_L_O": si(of["tft"]),
+                    "room": si(of["room"]),
+                    "misfit": [None if not np.isfinite(v) else float(v) for v in of["misfit"]]},
+            "valid": [bool(v) for v in of["valid"]],
+            "definition": "per window: sigma_tt = A - B/r^2 fitted to the window's "
+                          "bin-averaged hoop stress on r in [(L_TFT + rho)/2, 0.98 rho] "
+                          "(L_TFT the tension field's window mean edge, rho the room to the "
+                          "sheet's edge or another drop's zone), read as (B/A)^(1/2); of "
+                          "the FvK state (L_O) and of the tension field's own stresses "
+                          "(tension_field_L_O); valid (kept in L_O, tension_field_L_O) "
+                          f"where the latter is within {OUTER_FIELD_VALID:g} of L_TFT"}
     return {"hoop": None if hoop is None else {**hoop, "S": scene.stress_scale},
-            "windows": {"angle": window_centres(s_lo.size).tolist(),
-                        "tension_field": {"L_I": si(t_lo), "L_O": si(t_hi)},
-                        "stress": {"L_I": si(s_lo), "L_O": si(s_hi)},
-                        "amplitude": {"L_I": si(a_lo), "L_O": si(a_hi)}},
+            "windows": windows,
             "definition": "per angular window of 20 deg about the drop centre: tension "
                           "field = mean of its per-direction zone (e2 + nu e1 < 0); stress "
                           "= interval around R where the window's bin-averaged sigma_tt < 0 "
                           "(bending layer R +- 6 l* excluded); amplitude = interval around "
                           "the peak of the window's rms of w minus its linear trend in "
-                          "theta, >= 0.1 x its peak"}
+                          "theta, >= 0.1 x its peak; outer_field = the hoop-stress zero of "
+                          "the taut field beyond the zone (see its definition)"}
 
 
 def _window_error(meas: list, ref: list) -> tuple[float | None, float | None, int]:
@@ -279,6 +340,11 @@ def _errors_tft(out: dict, cmp_: dict, tft: dict) -> dict:
             e[f"{b}_{kind}_windows"] = n
     wr = out.get("wrinkles") or {}
     zone = tft.get("wrinkled_zone") or {}
+    of = w.get("outer_field")
+    if of is not None:
+        mean, absmean, n = _window_error(of["L_O"], of["tension_field_L_O"])
+        e["L_O_outer_field"], e["L_O_outer_field_mean_abs"] = mean, absmean
+        e["L_O_outer_field_windows"] = n
     e["L_I_circles"] = _rel(wr.get("L_I"), zone.get("L_I"))
     e["L_O_circles"] = _rel(wr.get("L_O"), zone.get("L_O"))
     e["hoop_mean_over_S"] = (cmp_.get("hoop") or {}).get("mean_over_S")
@@ -286,7 +352,9 @@ def _errors_tft(out: dict, cmp_: dict, tft: dict) -> dict:
                    "bending: the eps -> 0 limit; fvkfem.workflow.tension_field), in the "
                    "reference phase; extents compared per 20-deg window about the drop "
                    "centre (tension_field_2d.windows), hoop_mean_over_S is the FvK value "
-                   "in the tension field's zone (TFT: 0)")
+                   "in the tension field's zone (TFT: 0); L_O_outer_field: the FvK "
+                   "outer-field reading against the same reading of the tension field's "
+                   "stresses, over the windows where that reading is valid")
     return e
 
 

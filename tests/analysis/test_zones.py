@@ -8,8 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from fvkfem.analysis.zones import (PolarZone, amplitude_extent_windows, hoop_in_zone,
-                                   hoop_stress, stress_extent_windows, window_centres)
+from fvkfem.analysis.zones import (Disc, PolarZone, amplitude_extent_windows, hoop_in_zone,
+                                   hoop_stress, outer_field_extent_windows,
+                                   stress_extent_windows, window_centres, window_room)
 
 
 def _lame_q(center, A, B, n=40000, r_max=3.0, seed=0):
@@ -46,6 +47,65 @@ def test_stress_extent_windows_find_the_lame_zero_in_every_window():
     assert lo.shape == hi.shape == (18,)
     assert np.allclose(hi, math.sqrt(B / A), atol=0.5 * (edges[1] - edges[0]))
     assert np.allclose(lo, edges[0], atol=edges[1] - edges[0])   # compressive to the grid end
+
+
+def test_window_room_is_the_distance_to_the_edge_or_an_obstacle():
+    """From c = (0.5, 0) in the disc |x| < 3: the room along a ray at angle t is
+    -c.e + sqrt((c.e)^2 - |c|^2 + 9); a window's room is the least of its two edge rays
+    and its centre ray. A disc obstacle of radius 0.5 at (2, 0) cuts the window [0, 20]
+    deg at 1.0 (the ray at 0 deg), to within the sampling step."""
+    c = (0.5, 0.0)
+
+    def ray(t):
+        p = c[0] * math.cos(t)
+        return -p + math.sqrt(p * p - c[0] ** 2 + 9.0)
+    room = window_room(c, 3.0, n=18)
+    for j in range(18):
+        expect = min(ray(2 * math.pi * f / 18) for f in (j, j + 0.5, j + 1))
+        assert room[j] == pytest.approx(expect, rel=1e-12)
+    cut = window_room(c, 3.0, [Disc((2.0, 0.0), 0.5)], n=18, step=1e-3)
+    assert cut[0] == pytest.approx(1.0, abs=2e-3) and cut[17] == pytest.approx(1.0, abs=2e-3)
+    assert np.allclose(cut[2:16], room[2:16])
+
+
+@pytest.mark.parametrize("residual", [0.0, 0.02])
+def test_outer_field_reading_finds_the_lame_zero_through_a_boundary_layer(residual):
+    """A zone r < L = (B/A)^(1/2) with the Lamé field beyond; with ``residual`` a
+    compression -residual x A x exp(-(r - L)/0.05) is added (the smoothed edge of a
+    finite-bendability state), which moves the hoop-stress crossing outward but not the
+    outer field. The reading fits r in [(L_ref + rho)/2, 0.98 rho] only, so it gives L
+    in every window (to the bins' averaging, 1e-3) whatever the layer, and a misfit at
+    the level of the layer's tail there."""
+    c, A, B = (0.0, 0.0), 0.3, 0.5
+    L = math.sqrt(B / A)
+    q, r, _ = _lame_q(c, A, B, n=120000, r_max=4.0, seed=3)
+    stt = np.where(r < L, 0.0, A - B / r**2) - residual * A * np.exp(-np.maximum(r - L, 0) / 0.05)
+    dsig = stt - (A - B / r**2)          # change sigma_tt only: add it along e_theta e_theta
+    th = np.arctan2(q["x"][1, :, 0], q["x"][0, :, 0])
+    cth, sth = np.cos(th), np.sin(th)
+    q["N"][0, 0, :, 0] += dsig * sth * sth
+    q["N"][1, 1, :, 0] += dsig * cth * cth
+    q["N"][0, 1, :, 0] -= dsig * cth * sth
+    q["N"][1, 0, :, 0] -= dsig * cth * sth
+    room = window_room(c, 4.0)
+    edges = np.arange(0.3, 4.0, 0.025)
+    L_ref = np.full(18, 1.05 * L)         # the band's start only: a reference near L
+    got, misfit = outer_field_extent_windows(q, c, edges, L_ref, room)
+    assert np.allclose(got, L, rtol=1e-3)
+    assert np.all(misfit < 1e-3)
+    _, crossing = stress_extent_windows(q, c, 0.6, np.arange(0.3, 3.9, 0.025))
+    if residual:
+        # the crossing is moved outward by the layer, by more than the reading's 1e-3
+        assert np.all(crossing > 1.004 * L)
+
+
+def test_outer_field_reading_is_nan_without_a_taut_band():
+    """No room beyond the reference edge (rho <= L_ref) or too few bins: NaN."""
+    q, _, _ = _lame_q((0.0, 0.0), 0.3, 0.5, n=20000)
+    edges = np.linspace(0.3, 3.0, 40)
+    got, _ = outer_field_extent_windows(q, (0.0, 0.0), edges, np.full(18, 2.0),
+                                        np.r_[np.full(9, 1.9), np.full(9, 2.1)])
+    assert np.all(np.isnan(got))
 
 
 def test_stress_extent_windows_follow_a_direction_dependent_zone():

@@ -51,10 +51,11 @@ def test_bendability_must_be_positive(prm):
         cd.with_bendability(cd.two_drop_case(prm, 1e3, refinement=1.0, name="t"), 0.0)
 
 
-def _summary(values):
+def _summary(values, windows=6):
     return {"status": "ok", "drops": [
         {"index": k, "wrinkles": {"number": 20},
-         "errors": {"vs_tension_field_2d": {"T_I": 0.01, "phi": 0.01, **v}}}
+         "errors": {"vs_tension_field_2d": {"T_I": 0.01, "phi": 0.01,
+                                            "L_O_outer_field_windows": windows, **v}}}
         for k, v in enumerate(values)]}
 
 
@@ -62,11 +63,11 @@ def test_rate_table_recovers_a_known_exponent_and_applies_the_bounds():
     eps = np.array([3e2, 1e3, 3e3])
     per = []
     for e in eps:
-        v = {q: 0.3 * (e / 3e2) ** -0.5 for q in cd.QUANTITIES}
+        v = {q: 0.3 * (e / 3e2) ** -0.5 for q in cd.QUANTITIES + cd.REPORTED}
         per.append(cd.drop_errors(_summary([v, v])))
     bounds = {q: 0.2 for q in cd.QUANTITIES}
     rows, ok = cd._rate_table(eps, per, (0.2, 1.0), bounds)
-    assert ok and len(rows) == 2 * len(cd.QUANTITIES)
+    assert ok and len(rows) == 2 * len(cd.QUANTITIES + cd.REPORTED)
     assert all(r["fitted p (|err| ~ eps^p)"] == pytest.approx(0.5, abs=1e-12) for r in rows)
     # the same data fail a tighter bound at the largest eps^-1 (0.3/sqrt(10) = 0.095) ...
     _, ok_tight = cd._rate_table(eps, per, (0.2, 1.0), {q: 0.05 for q in cd.QUANTITIES})
@@ -76,15 +77,49 @@ def test_rate_table_recovers_a_known_exponent_and_applies_the_bounds():
     assert not ok_window
 
 
+def test_reported_rows_are_fitted_but_do_not_judge():
+    """The crossing (REPORTED) falling at p = 0.1, outside the window and above every
+    bound: fitted and shown (pass None), the case still passes on the judged rows."""
+    eps = np.array([3e2, 1e3, 3e3])
+    per = []
+    for e in eps:
+        v = {q: 0.3 * (e / 3e2) ** -0.5 for q in cd.QUANTITIES}
+        v.update({q: 0.9 * (e / 3e2) ** -0.1 for q in cd.REPORTED})
+        per.append(cd.drop_errors(_summary([v, v])))
+    rows, ok = cd._rate_table(eps, per, (0.2, 1.0), {q: 0.2 for q in cd.QUANTITIES})
+    assert ok
+    rep = [r for r in rows if r["quantity"] in cd.REPORTED]
+    assert len(rep) == 2 and all(r["pass"] is None for r in rep)
+    assert all(r["fitted p (|err| ~ eps^p)"] == pytest.approx(0.1, abs=1e-12) for r in rep)
+
+
+def test_outer_field_mean_on_too_few_windows_fails():
+    """Good values at every bendability, but at 1e3 drop 1's outer-field mean rests on
+    MIN_OUTER_WINDOWS - 1 windows: that row fails, the others pass."""
+    eps = np.array([3e2, 1e3, 3e3])
+    per = []
+    for e in eps:
+        v = {q: 0.3 * (e / 3e2) ** -0.5 for q in cd.QUANTITIES + cd.REPORTED}
+        s = _summary([v, v])
+        if e == 1e3:
+            s["drops"][0]["errors"]["vs_tension_field_2d"]["L_O_outer_field_windows"] = \
+                cd.MIN_OUTER_WINDOWS - 1
+        per.append(cd.drop_errors(s))
+    rows, ok = cd._rate_table(eps, per, (0.2, 1.0), {q: 0.2 for q in cd.QUANTITIES})
+    assert not ok
+    bad = [(r["drop"], r["quantity"]) for r in rows if r["pass"] is False]
+    assert bad == [(1, "L_O_outer_field_mean_abs")]
+
+
 def test_rate_table_fails_on_a_missing_value():
     eps = np.array([3e2, 1e3, 3e3])
-    v = {q: 0.1 for q in cd.QUANTITIES}
+    v = {q: 0.1 for q in cd.QUANTITIES + cd.REPORTED}
     w = dict(v, hoop_mean_over_S=None)
     per = [cd.drop_errors(_summary([v, v])), cd.drop_errors(_summary([w, v])),
            cd.drop_errors(_summary([v, v]))]
     rows, ok = cd._rate_table(eps, per, (0.0, 1.0), {q: 1.0 for q in cd.QUANTITIES})
     assert not ok
-    bad = [r for r in rows if not r["pass"]]
+    bad = [r for r in rows if r["pass"] is False]
     assert [(r["drop"], r["quantity"]) for r in bad] == [(1, "hoop_mean_over_S")]
     assert math.isnan(bad[0]["fitted p (|err| ~ eps^p)"])
 
@@ -107,6 +142,6 @@ def test_check_reports_a_run_without_tension_field_errors_and_does_not_crash(
     res = cd.check_two_drops_tft(case, quick=False, figdir=tmp_path / "fig")
     assert len(calls) == 3 and res.passed is False
     assert "seeded from the tension field" in res.summary
-    bad = [r for r in res.measured["rates"] if not r["pass"]]
+    bad = [r for r in res.measured["rates"] if r["pass"] is False]
     assert any(r["drop"] == 2 and r["quantity"] == "L_I_stress_mean_abs" for r in bad)
     assert all(r["drop"] in (1, 2) for r in res.measured["rows"])

@@ -12,10 +12,12 @@ tests/test_cases_run.py (~15 min each at refinement 0.3)."""
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from fvkfem.cli import main
+from fvkfem.workflow.analyse import OUTER_FIELD_VALID
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "two_drops.yaml"
 
@@ -98,6 +100,21 @@ def test_errors_against_the_tension_field_per_drop(runs):
         assert e["L_O_stress_windows"] >= 12
         w = d["tension_field_2d"]["windows"]
         assert len(w["angle"]) == 18 and len(w["stress"]["L_O"]) == 18
+        # the outer-field reading: valid where the tension field's own reading gives its
+        # edge within OUTER_FIELD_VALID (the far side, away from the other drop)
+        of = w["outer_field"]
+        valid = np.array(of["valid"])
+        tf_lo = np.array([np.nan if v is None else v for v in w["tension_field"]["L_O"]])
+        tf_read = np.array([np.nan if v is None else v for v in of["all"]["tension_field_L_O"]])
+        assert valid.sum() >= 3
+        assert np.all(np.abs(tf_read[valid] / tf_lo[valid] - 1) <= OUTER_FIELD_VALID)
+        # no taut band between the drops, whose zones join: the two windows facing the
+        # other drop (at 0 deg from drop 1, 180 deg from drop 2) have no reading
+        ang = np.degrees(np.array(w["angle"]))
+        facing = np.abs((ang - (0.0 if k == 0 else 180.0) + 180.0) % 360.0 - 180.0) < 20.0
+        assert facing.sum() == 2 and not valid[facing].any()
+        assert e["L_O_outer_field_windows"] == sum(
+            1 for m, r in zip(of["L_O"], of["tension_field_L_O"]) if m is not None and r)
         assert (out / f"drop_{k + 1}.png").stat().st_size > 0
     for name in ("drops.png", "tension_field_reference.png"):
         assert (out / name).stat().st_size > 0, name
