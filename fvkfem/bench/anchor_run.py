@@ -7,8 +7,12 @@ References: the 1D FvK solutions (``scenes.plate_reference``, ``clamped_drop_ref
 The error is the relative error of w(0); the drop's T_I, T_O errors are reported too.
 
 fvkfem side: every deflection element the registry offers (morley, hhj, argyris), each
-over ascending levels (plate: mesh size h; drop: ``refinement`` of the physics-based
-sizes), in this process after a warm-up per element; an element's refinement stops once
+over ascending levels (plate: mesh size h, the outer polygon of the circle's area,
+``PLATE_POLYGON``; drop: (tolerance, refinement) of the sizing of
+``discretization.tolerance``, the calibrated error model with stretched contact-line and
+edge layers for HHJ and Argyris: the best settings a case can ask for; the drop's loads
+are those of ``fvkfem run``, the pressure balancing the line force on the chord polygon),
+in this process after a warm-up per element; an element's refinement stops once
 ``MIN_LEVELS`` levels have run and one has an error <= the target (the bracket is found;
 NGSolve likewise), and a drop level whose
 estimated DOF count exceeds ``MAX_DROP_DOFS`` (the 4 GB budget, ~10 kB per DOF measured)
@@ -43,8 +47,12 @@ ELEMENTS = ("morley", "hhj", "argyris")
 #: 1.6e-3 at h = 0.035 in elements.md, 1e-4 would need ~8e5 DOFs: measured for the curve)
 PLATE_H = {"morley": (0.1, 0.05, 0.035), "hhj": (0.1, 0.05, 0.035),
            "argyris": (0.1, 0.05, 0.035, 0.025, 0.0175)}
-DROP_REFINEMENT = {"morley": (0.15, 0.2, 0.3, 0.4), "hhj": (0.15, 0.2, 0.3),
-                   "argyris": (0.1, 0.15, 0.2, 0.3)}
+#: drop levels (discretization.tolerance, refinement), ascending resolution; before
+#: 2026-12-18 (session 15) the levels were refinements of the fixed sizing rules without
+#: the pressure balance (validation/benchmarks/anchor.md of that date: none reached 1e-4)
+DROP_LEVELS = {"morley": ((1e-2, 1.0), (3e-3, 1.0), (1e-3, 1.0)),
+               "hhj": ((1e-2, 1.0), (3e-3, 1.0), (1e-3, 1.0), (3e-4, 1.0)),
+               "argyris": ((1e-2, 1.0), (3e-3, 1.0), (1e-3, 1.0), (3e-4, 1.0))}
 #: NGSolve line sizes, ascending resolution
 NGSOLVE_PLATE_H = (0.3, 0.2, 0.1, 0.07)
 NGSOLVE_DROP_H = (0.16, 0.12, 0.08, 0.05)
@@ -53,8 +61,8 @@ MIN_LEVELS = 3
 #: tiny levels (``--anchor --quick``, the smoke test): not a measurement
 QUICK = {"plate_h": {"morley": (0.4, 0.3, 0.2), "hhj": (0.4, 0.3, 0.2),
                      "argyris": (0.4, 0.3, 0.2)},
-         "drop_refinement": {"morley": (0.05, 0.08, 0.1), "hhj": (0.05, 0.08, 0.1),
-                             "argyris": (0.05, 0.08, 0.1)},
+         "drop_levels": {e: ((1e-2, 0.2), (1e-2, 0.3), (1e-2, 0.4))
+                         for e in ("morley", "hhj", "argyris")},
          "ngsolve_plate_h": (0.5, 0.4, 0.3), "ngsolve_drop_h": (0.16, 0.12, 0.08)}
 #: drop levels above this estimated DOF count are skipped (fvkfem at refinement 0.5:
 #: 329 k DOFs, 3.4 GB peak, issue 15; this run's process peaked at 3.6 GB with HHJ at
@@ -63,11 +71,13 @@ MAX_DROP_DOFS = 3.5e5
 
 
 # ------------------------------------------------------------------ fvkfem side
-def run_clamped_drop(element: str, refinement: float,
+def run_clamped_drop(element: str, level: tuple[float, float],
                      scene: scenes.ClampedDropScene = scenes.ClampedDropScene()) -> dict:
-    """One fvkfem level of the clamped drop scene (as ``elements.run_drop``)."""
+    """One fvkfem level (tolerance, refinement) of the clamped drop scene."""
     ref = scenes.clamped_drop_reference(scene)
-    mesh, t_mesh = scenes.build_clamped_drop_mesh(scene, refinement)
+    tolerance, refinement = level
+    mesh, t_mesh = scenes.build_clamped_drop_mesh(scene, refinement, tolerance=tolerance,
+                                                  element=element)
     t0 = time.perf_counter()
     P = scenes.clamped_drop_problem(mesh, scene, element)
     t_setup = time.perf_counter() - t0
@@ -76,22 +86,30 @@ def run_clamped_drop(element: str, refinement: float,
     tim.update(mesh=t_mesh, setup=t_setup)
     tim["total"] = t_mesh + t_setup + tim["newton"]
     err = scenes.rel_errors(q, ref)
-    return {"element": element, "refinement": refinement, "vertices": int(mesh.p.shape[1]),
+    return {"element": element, "tolerance": tolerance, "refinement": refinement,
+            "vertices": int(mesh.p.shape[1]),
             "dofs": P.n, "newton_iterations": res.iterations, "converged": res.converged,
             "quantities": q, "rel_errors": err, "error": err["w0"], "time_s": tim}
 
 
+#: the plate's outer polygon (``discretization.outer_polygon``): equal_area, the better
+#: setting (fvkfem.geometry.polygon; the inscribed polygon's O(h^2) domain error was what
+#: limited Argyris in the run before 2026-12-18)
+PLATE_POLYGON = "equal_area"
+
+
 def run_plate(element: str, h: float) -> dict:
-    rec = elements.run_plate(element, h)
+    rec = elements.run_plate(element, h, outer_polygon=PLATE_POLYGON)
     rec["error"] = rec["rel_error_w0"]
     return rec
 
 
-def estimated_drop_dofs(element: str, refinement: float,
+def estimated_drop_dofs(element: str, level: tuple[float, float],
                         scene: scenes.ClampedDropScene = scenes.ClampedDropScene()) -> int:
     g = Disc(R_out=scene.rho, circles=[Circle((0.0, 0.0), 1.0)])
-    return int(estimate(g, scenes.clamped_drop_spec(scene, refinement))
-               .dofs(w="p2" if element == "hhj" else element))
+    tolerance, refinement = level
+    spec = scenes.clamped_drop_spec(scene, refinement, tolerance=tolerance, element=element)
+    return int(estimate(g, spec).dofs(w="p2" if element == "hhj" else element))
 
 
 def _levels(run, element: str, levels, target: float, log, skip=None) -> list[dict]:
@@ -120,8 +138,8 @@ def _levels(run, element: str, levels, target: float, log, skip=None) -> list[di
     return out
 
 
-def _drop_skip(element: str, refinement: float) -> str | None:
-    n = estimated_drop_dofs(element, refinement)
+def _drop_skip(element: str, level: tuple[float, float]) -> str | None:
+    n = estimated_drop_dofs(element, level)
     return f"estimated {n} DOFs > {MAX_DROP_DOFS:.3g} (4 GB budget)" if n > MAX_DROP_DOFS \
         else None
 
@@ -182,7 +200,7 @@ def ngsolve_side(scene: str, hs, ref: dict, target: float, log) -> dict:
 
 # ------------------------------------------------------------------ the study
 def study(log=print, target: float = TARGET, elements_: tuple = ELEMENTS,
-          plate_h: dict | None = None, drop_refinement: dict | None = None,
+          plate_h: dict | None = None, drop_levels: dict | None = None,
           ngsolve_plate_h=NGSOLVE_PLATE_H, ngsolve_drop_h=NGSOLVE_DROP_H,
           ngsolve: bool = True) -> dict:
     """Both scenes, both codes (module docstring); the level tables can be overridden."""
@@ -191,14 +209,14 @@ def study(log=print, target: float = TARGET, elements_: tuple = ELEMENTS,
         ok, why = scenes.element_available(e)
         (avail.append(e) if ok else missing.__setitem__(e, why))
     plate_h = plate_h or PLATE_H
-    drop_refinement = drop_refinement or DROP_REFINEMENT
+    drop_levels = drop_levels or DROP_LEVELS
     refs = {"plate": scenes.plate_reference(), "drop": scenes.clamped_drop_reference()}
     data = {"benchmark": "anchor", "target_error": target, "machine": machine_info(),
             "threads": thread_settings(), "elements_available": avail,
             "elements_missing": missing, "scenes": {}}
     for name, levels, hs, desc in (
             ("plate", plate_h, ngsolve_plate_h, scenes.PlateScene().describe()),
-            ("drop", drop_refinement, ngsolve_drop_h, scenes.ClampedDropScene().describe())):
+            ("drop", drop_levels, ngsolve_drop_h, scenes.ClampedDropScene().describe())):
         log(f"[anchor] scene {name}: fvkfem ...")
         fv = fvkfem_side(name, tuple(avail), levels, target, log)
         log(f"[anchor] scene {name}: NGSolve ...")
@@ -267,6 +285,14 @@ def write_report(data: dict, out_json, command: str) -> list[Path]:
     return paths
 
 
+def _label(level) -> str:
+    """A level as printed: h (plate) or 'tol T' / 'tol T, refinement r' (drop)."""
+    if isinstance(level, (tuple, list)):
+        tol, ref = level
+        return f"tol {tol:g}" + ("" if ref == 1.0 else f", refinement {ref:g}")
+    return f"{level:g}" if isinstance(level, float) else str(level)
+
+
 def _split(t: dict) -> str:
     """fvkfem's wall time split in per cent of its total."""
     return ", ".join(f"{k} {100 * t[k] / t['total']:.0f} %" for k in
@@ -285,7 +311,7 @@ def gap(sc: dict) -> str:
         t = best["time_s"]
         return (f"\nfvkfem did not reach the target within its levels (drop levels capped "
                 f"at {MAX_DROP_DOFS:.3g} estimated DOFs, the 4 GB budget). Its least error: "
-                f"{best['element']} at level {best['level']}, {best['dofs']} DOFs, error "
+                f"{best['element']} at level {_label(best['level'])}, {best['dofs']} DOFs, error "
                 f"{report.fmt(best['error'])}, {report.fmt(t['total'])} s ({_split(t)}); NGSolve "
                 f"reached it in {report.fmt(ra['ngsolve_s'])} s, so the ratio is above "
                 f"{report.fmt(t['total'] / ra['ngsolve_s'])}.\n")
@@ -322,11 +348,11 @@ def markdown(data: dict, png: str) -> str:
         for e, v in fv["per_element"].items():
             for r in v["runs"]:
                 if "skipped" in r or "failed" in r:
-                    rows.append([e, r["level"]] + [None] * 11
+                    rows.append([e, _label(r["level"])] + [None] * 11
                                 + [r.get("skipped") or r.get("failed")])
                     continue
                 t = r["time_s"]
-                rows.append([e, r["level"], r["dofs"], r["newton_iterations"], r["error"],
+                rows.append([e, _label(r["level"]), r["dofs"], r["newton_iterations"], r["error"],
                              r.get("rel_errors", {}).get("T_I"), t["mesh"], t["setup"],
                              t["assembly"], t["factor"], t["solve"], t["line_search"],
                              t["total"], ""])
@@ -357,7 +383,7 @@ Scene: {sc['scene']}
 
 1D reference (fvkfem.theory.axisym_fvk, rtol 1e-10): {refline}
 
-fvkfem levels (plate: level = h; drop: level = refinement of the physics-based sizes):
+fvkfem levels (plate: level = h; drop: level = (discretization.tolerance, refinement), the calibrated sizing):
 
 {report.table(["element", "level", "free DOFs", "Newton it", "err w(0)", "err T_I",
                "mesh s", "setup s", "assembly s", "factor s", "solve s", "line search s",
@@ -375,8 +401,9 @@ Reproduce: `{data['command']}`
 Error = relative error of w(0) against the 1D reference. Time to the target: log-log
 interpolation of (time, error) between the last level above {tgt:g} and the next one, i.e.
 the time from which the levels stay below it (per element; the best fvkfem element is the
-one with the least time; "upper bound": already the coarsest level was below it). Measured on a shared, loaded machine (load average
-below): ratios within this run are meaningful, absolute times are not.
+one with the least time; "upper bound": already the coarsest level was below it). Both codes
+ran in this one job (load average at its end below): ratios within this run are
+meaningful, absolute times depend on the machine's load.
 
 {"".join(f"Note: {n}{chr(10)}{chr(10)}" for n in data.get("notes", []))}## Ratio per scene (fvkfem best / NGSolve, time to {tgt:g})
 

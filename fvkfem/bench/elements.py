@@ -86,9 +86,10 @@ def run_drop(element: str, target_dofs: float, scene=scenes.DropScene()) -> dict
             "rel_errors": scenes.rel_errors(q, ref), "time_s": tim}
 
 
-def run_plate(element: str, h: float, scene=scenes.PlateScene()) -> dict:
+def run_plate(element: str, h: float, scene=scenes.PlateScene(),
+              outer_polygon: str = "inscribed") -> dict:
     ref = scenes.plate_reference(scene)
-    mesh, t_mesh = scenes.build_plate_mesh(h)
+    mesh, t_mesh = scenes.build_plate_mesh(h, outer_polygon)
     t0 = time.perf_counter()
     P = scenes.plate_problem(mesh, scene, element)
     t_setup = time.perf_counter() - t0
@@ -97,7 +98,8 @@ def run_plate(element: str, h: float, scene=scenes.PlateScene()) -> dict:
     w0 = scenes.w_center(P, res.x)
     tim.update(mesh=t_mesh, setup=t_setup)
     tim["total"] = t_mesh + t_setup + tim["newton"]
-    return {"element": element, "h": h, "vertices": int(mesh.p.shape[1]), "dofs": P.n,
+    return {"element": element, "h": h, "outer_polygon": outer_polygon,
+            "vertices": int(mesh.p.shape[1]), "dofs": P.n,
             "dofs_total": P.Ntot, "newton_iterations": res.iterations,
             "solver": "load stepping (1/64, x2)" if steps else "Newton from flat",
             "converged": res.converged, "w0": w0,

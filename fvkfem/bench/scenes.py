@@ -160,8 +160,8 @@ def build_drop_mesh(s: DropScene = DropScene(), refinement: float = 1.0):
     return b.mesh, b.build_time_s
 
 
-def build_plate_mesh(h: float):
-    b = build_mesh(Disc(R_out=1.0), MeshSpec(h_far=h), cache=False)
+def build_plate_mesh(h: float, outer_polygon: str = "inscribed"):
+    b = build_mesh(Disc(R_out=1.0), MeshSpec(h_far=h, outer_polygon=outer_polygon), cache=False)
     return b.mesh, b.build_time_s
 
 
@@ -235,28 +235,38 @@ def _band_average(ref, r0: float, band: float = BAND) -> float:
 
 
 def clamped_drop_spec(s: ClampedDropScene = ClampedDropScene(), refinement: float = 1.0,
-                      ell_star: float | None = None):
+                      ell_star: float | None = None, tolerance: float | None = None,
+                      element: str = "morley"):
     """fvkfem's physics-based sizes (``default_spec``, outer boundary layer refined for the
-    clamped slope) with l* = (D / T_I)^(1/2) of the 1D reference (or ``ell_star``)."""
+    clamped slope) with l* = (D / T_I)^(1/2) of the 1D reference (or ``ell_star``); with
+    ``tolerance`` the sizes of ``discretization.tolerance`` for ``element`` (the calibrated
+    error model, :mod:`fvkfem.geometry.accuracy`: stretched layers along the contact line
+    and the clamped edge for HHJ and Argyris)."""
     ell_bc = math.sqrt(s.D / s.gamma)
     if ell_star is None:
         ell_star = clamped_drop_reference(s)["ell_star"]
     return default_spec(R_out=s.rho, ell_bc=ell_bc, ell_star=ell_star, refinement=refinement,
-                        clamped_slope=True)
+                        clamped_slope=True, tolerance=tolerance, element=element)
 
 
 def build_clamped_drop_mesh(s: ClampedDropScene = ClampedDropScene(),
-                            refinement: float = 1.0, ell_star: float | None = None):
+                            refinement: float = 1.0, ell_star: float | None = None,
+                            tolerance: float | None = None, element: str = "morley"):
     """(mesh, gmsh wall time); no on-disk cache (the gmsh time is what we measure)."""
     b = build_mesh(Disc(R_out=s.rho, circles=[Circle((0.0, 0.0), 1.0)]),
-                   clamped_drop_spec(s, refinement, ell_star), cache=False)
+                   clamped_drop_spec(s, refinement, ell_star, tolerance, element), cache=False)
     return b.mesh, b.build_time_s
 
 
 def clamped_drop_problem(mesh, s: ClampedDropScene = ClampedDropScene(),
                          element: str = "morley"):
+    """The scene's FvKProblem with the loads ``fvkfem run`` builds
+    (:func:`fvkfem.workflow.problem.scene_loads`): the drop's pressure balances the line
+    force on the chord polygon (``DropLoad(balance=True)``; without it the polygon's net
+    vertical force O((h/R)^2) dominates the error of w(0))."""
     return FvKProblem(mesh, Y=1.0, nu=NU, D=s.D,
-                      loads=[DropLoad(1.0, gamma=s.gamma, theta=math.radians(s.theta_deg))],
+                      loads=[DropLoad(1.0, gamma=s.gamma, theta=math.radians(s.theta_deg),
+                                      balance=True)],
                       bc=BoundaryConditions("clamped", pretension=s.T_pre, slope="clamped"),
                       element=element)
 

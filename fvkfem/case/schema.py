@@ -185,6 +185,13 @@ class Discretization(Section):
                     "that divides 360", unit="deg",
         type_text="none | auto | preferred | number", range_text="0 < angle <= 360",
         union_mode="left_to_right")
+    outer_polygon: Literal["inscribed", "equal_area"] = key(
+        "inscribed", doc="the outer edge's polygon: inscribed (vertices on the circle "
+                         "R_out) or equal_area (the same vertices moved out radially by one "
+                         "factor so that the polygon has the circle's area; removes the "
+                         "first-order O(h^2) domain error of an axisymmetric state: the "
+                         "clamped plate's w(0) 2.6-2.9x closer to the 1D reference with "
+                         "Argyris, validation/benchmarks/anchor.md)")
     h_contact: Optional[float] = key(None, doc="mesh size at the contact line(s); "
                                                "null = from the physics", unit="m", gt=0.0)
     h_wrinkle: Optional[float] = key(None, doc="mesh size in the wrinkled zone; "

@@ -35,6 +35,7 @@ from .budget import (MeshEstimate, available_memory, check_mesh, estimate,
                      estimate_vertices, memory_estimate, wrinkle_resolution)
 from .builders import BUILDER_VERSION, RawMesh, build_raw
 from .bundle import ContactLine, MeshBundle, Periodic, bundle_from_raw, chord_area
+from .polygon import equal_area_outer
 from .cache import (cache_key, cache_path, default_cache_dir, key_payload, read_cached,
                     save_raw)
 from .from_scene import geometry_from_scene
@@ -100,6 +101,8 @@ def build_mesh(geometry: Geometry, spec: MeshSpec, *, length_scale: float = 1.0,
         raw = build_raw(geometry, spec, Path(msh_path) if msh_path else None)
         if path is not None:
             save_raw(path, raw, key_payload(geometry, spec))
+    if spec.outer_polygon == "equal_area":
+        raw = equal_area_outer(raw)
     bundle = bundle_from_raw(raw, geometry, spec, length_scale)
     bundle.key = key
     bundle.source = source

@@ -179,6 +179,10 @@ class Layers:
         return replace(self, h0=self.h0 / refinement, n_theta=n)
 
 
+#: the outer edge's polygon (``MeshSpec.outer_polygon``)
+OUTER_POLYGONS = ("inscribed", "equal_area")
+
+
 @dataclass(frozen=True)
 class MeshSpec:
     """Target mesh sizes (nondimensional lengths). ``None`` switches a term off.
@@ -199,6 +203,10 @@ class MeshSpec:
         grading: slope of the size away from every refined feature (0 < grading <= 1).
         refinement: divides the whole size field (2 = twice as fine, ~4x the vertices).
         algorithm: gmsh ``Mesh.Algorithm`` (6 = Frontal-Delaunay, 5 = Delaunay).
+        outer_polygon: ``inscribed`` (the outer edge's vertices on the circle |x| = R_out)
+            or ``equal_area`` (the same vertices moved out radially, all by one factor, so
+            that the polygon has the circle's area: :func:`fvkfem.geometry.polygon.
+            equal_area_outer`).
     """
 
     h_far: float
@@ -215,6 +223,7 @@ class MeshSpec:
     grading: float = 0.2
     refinement: float = 1.0
     algorithm: int = 6
+    outer_polygon: str = "inscribed"
     notes: tuple[str, ...] = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
@@ -242,6 +251,10 @@ class MeshSpec:
             raise InputError(f"refinement must be positive, got {self.refinement}",
                              path="discretization.refinement", value=self.refinement,
                              allowed="> 0")
+        if self.outer_polygon not in OUTER_POLYGONS:
+            raise InputError(f"outer_polygon {self.outer_polygon!r}",
+                             path="discretization.outer_polygon", value=self.outer_polygon,
+                             allowed=" | ".join(OUTER_POLYGONS))
 
     def refined(self, refinement: float) -> "MeshSpec":
         """A copy with another refinement factor."""
@@ -256,6 +269,8 @@ class MeshSpec:
             d["zones"] = [asdict(z) for z in self.zones]
         else:               # meshes without zones keep their cache keys
             d.pop("zones")
+        if self.outer_polygon == "inscribed":     # ... and inscribed ones theirs
+            d.pop("outer_polygon")
         if self.layers:
             d["layers"] = [asdict(x) for x in self.layers]
         else:               # meshes without layers keep their cache keys

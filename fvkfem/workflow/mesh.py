@@ -130,6 +130,8 @@ def mesh_spec(scene: Scene, ref: Reference, *, refinement: float | None = None,
         over["h_far"] = disc.h_far / L
     if disc.h_wrinkle is not None and spec.rings:
         over["rings"] = tuple(replace(r, h=disc.h_wrinkle / L) for r in spec.rings)
+    if disc.outer_polygon != spec.outer_polygon:
+        over["outer_polygon"] = disc.outer_polygon
     return (replace(spec, **over) if over else spec), N
 
 
@@ -227,6 +229,8 @@ def _tft_plan(scene: Scene, ref: Reference, geom, refinement: float | None,
         over["zones"] = tuple(replace(z, h=disc.h_wrinkle / L,
                                       r_ref=z.r_in[0] if z.r_in[0] > 0 else z.r_out[0])
                               for z in spec.zones)
+    if disc.outer_polygon != spec.outer_polygon:
+        over["outer_polygon"] = disc.outer_polygon
     if over:
         spec = replace(spec, **over)
     diagnostics = ()

@@ -100,7 +100,7 @@ def test_anchor_smoke_tiny_levels(tmp_path):
     levels here and its ratio is None. Two levels a side (the first two of ``QUICK``)."""
     q = dict(anchor_run.QUICK, ngsolve_drop_h=())
     q["plate_h"] = {"argyris": q["plate_h"]["argyris"][:2]}
-    q["drop_refinement"] = {"morley": q["drop_refinement"]["morley"][:2]}
+    q["drop_levels"] = {"morley": q["drop_levels"]["morley"][:2]}
     q["ngsolve_plate_h"] = q["ngsolve_plate_h"][:2]
     data = anchor_run.study(log=lambda m: None, target=1e-2, elements_=("argyris", "morley"),
                             ngsolve=HAVE_NGSOLVE, **q)

@@ -78,6 +78,8 @@ MALFORMED = [
      "boundary.outer.tension"),
     ("slope-hinged", d(("boundary.slope", "hinged")), "boundary.slope"),
     ("element-p1", d(("discretization.element", "p1")), "discretization.element"),
+    ("outer-polygon-circumscribed", d(("discretization.outer_polygon", "circumscribed")),
+     "discretization.outer_polygon"),
     ("continuation-parameter", d(("continuation", {"parameter": "stiffness",
                                                    "start": 1.0})),
      "continuation.parameter"),
