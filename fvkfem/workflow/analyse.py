@@ -296,7 +296,8 @@ def tension_field_comparison(q: dict, wfun, scene: Scene, ref: Reference, k: int
             "L_O": si(of["fvk"], of["valid"]), "tension_field_L_O": si(of["tft"], of["valid"]),
             "all": {"L_O": si(of["fvk"]), "tension_field_L_O": si(of["tft"]),
                     "room": si(of["room"]),
-                    "misfit": [None if not np.isfinite(v) else float(v) for v in of["misfit"]]},
+                    "misfit": _finite(of["misfit"]),
+                    "tension_field_misfit": _finite(of["tft_misfit"])},
             "valid": [bool(v) for v in of["valid"]],
             "definition": "per window: sigma_tt = A - B/r^2 fitted to the window's "
                           "bin-averaged hoop stress on r in [(L_TFT + rho)/2, 0.98 rho] "
@@ -314,6 +315,10 @@ def tension_field_comparison(q: dict, wfun, scene: Scene, ref: Reference, k: int
                           "the peak of the window's rms of w minus its linear trend in "
                           "theta, >= 0.1 x its peak; outer_field = the hoop-stress zero of "
                           "the taut field beyond the zone (see its definition)"}
+
+
+def _finite(v: np.ndarray) -> list[float | None]:
+    return [None if not np.isfinite(x) else float(x) for x in v]
 
 
 def _window_error(meas: list, ref: list) -> tuple[float | None, float | None, int]:
