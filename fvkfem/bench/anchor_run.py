@@ -383,7 +383,7 @@ Scene: {sc['scene']}
 
 1D reference (fvkfem.theory.axisym_fvk, rtol 1e-10): {refline}
 
-fvkfem levels (plate: level = h; drop: level = (discretization.tolerance, refinement), the calibrated sizing):
+fvkfem levels ({"plate: level = h, outer polygon " + PLATE_POLYGON if name == "plate" else "drop: level = (discretization.tolerance, refinement), the calibrated sizing; the drop's pressure balances the line force on the chord polygon, as in fvkfem run"}):
 
 {report.table(["element", "level", "free DOFs", "Newton it", "err w(0)", "err T_I",
                "mesh s", "setup s", "assembly s", "factor s", "solve s", "line search s",

@@ -173,7 +173,7 @@ def _rate_table(eps: np.ndarray, per_drop: list[list[dict[str, Any]]],
                              "fitted p (|err| ~ eps^p)": p, "window": "reported",
                              "bound at largest eps^-1": None, "pass": None})
                 continue
-            good = finite and window[0] <= p <= window[1] and vals[-1] <= bounds[q]
+            good = bool(finite and window[0] <= p <= window[1] and vals[-1] <= bounds[q])
             if q == "L_O_outer_field_mean_abs":
                 good = good and all((d[k].get("outer-field windows") or 0) >= MIN_OUTER_WINDOWS
                                     for d in per_drop)
