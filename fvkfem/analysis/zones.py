@@ -212,8 +212,9 @@ def stress_extent_windows(q: dict, center: Sequence[float], R: float, r_edges: n
 
 
 @dataclass(frozen=True)
-class Disc:
-    """An obstacle for :func:`window_room`: the disc |x − center| < radius."""
+class DiscObstacle:
+    """An obstacle for :func:`window_room`: the disc |x − center| < radius (another
+    drop's wet disc, an annulus' hole)."""
 
     center: tuple[float, float]
     radius: float
@@ -224,11 +225,13 @@ class Disc:
 
 
 def window_room(center: Sequence[float], outer_radius: float,
-                others: Sequence["PolarZone | Disc"] = (), *, n: int = N_WINDOWS,
+                others: Sequence["PolarZone | DiscObstacle"] = (), *, n: int = N_WINDOWS,
                 step: float = 0.01) -> np.ndarray:
     """Per window, the room ρ: the shortest distance from ``center`` along the window's
     two edge rays and its centre ray to the sheet's edge |x| = ``outer_radius`` or into
-    one of the ``others`` (other drops' zones or discs; sampled every ``step``)."""
+    one of the ``others`` (other drops' zones or discs, a hole; sampled every ``step``;
+    three rays per window, so on a curved edge ρ can exceed the least distance over the
+    window by ~1 %)."""
     c = np.asarray(center, float)
     room = np.full(n, np.inf)
     for j in range(n):

@@ -10,7 +10,8 @@ fvkfem side: every deflection element the registry offers (morley, hhj, argyris)
 over ascending levels (plate: mesh size h, the outer polygon of the circle's area,
 ``PLATE_POLYGON``; drop: (tolerance, refinement) of the sizing of
 ``discretization.tolerance``, the calibrated error model with stretched contact-line and
-edge layers for HHJ and Argyris: the best settings a case can ask for; the drop's loads
+edge layers for HHJ and Argyris, the best sizing a case can ask for (its outer polygon stays
+inscribed: at R_out = 8 R the equal-area one moved w(0) by 1e-6 relative); the drop's loads
 are those of ``fvkfem run``, the pressure balancing the line force on the chord polygon),
 in this process after a warm-up per element; an element's refinement stops once
 ``MIN_LEVELS`` levels have run and one has an error <= the target (the bracket is found;
@@ -65,8 +66,9 @@ QUICK = {"plate_h": {"morley": (0.4, 0.3, 0.2), "hhj": (0.4, 0.3, 0.2),
                          for e in ("morley", "hhj", "argyris")},
          "ngsolve_plate_h": (0.5, 0.4, 0.3), "ngsolve_drop_h": (0.16, 0.12, 0.08)}
 #: drop levels above this estimated DOF count are skipped (fvkfem at refinement 0.5:
-#: 329 k DOFs, 3.4 GB peak, issue 15; this run's process peaked at 3.6 GB with HHJ at
-#: 250 k DOFs, so Argyris at refinement 0.4, ~280 k, is not in its levels)
+#: 329 k DOFs, 3.4 GB peak, issue 15; the run of 2026-12-18 peaked at 3.4 GB with HHJ at
+#: 234 k DOFs, tolerance 1e-3, and skipped Morley at 1e-3 (578 k estimated) and HHJ at
+#: 3e-4 (389 k))
 MAX_DROP_DOFS = 3.5e5
 
 

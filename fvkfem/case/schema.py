@@ -190,8 +190,10 @@ class Discretization(Section):
                          "R_out) or equal_area (the same vertices moved out radially by one "
                          "factor so that the polygon has the circle's area; removes the "
                          "first-order O(h^2) domain error of an axisymmetric state: the "
-                         "clamped plate's w(0) 2.6-2.9x closer to the 1D reference with "
-                         "Argyris, validation/benchmarks/anchor.md)")
+                         "clamped plate's w(0) error 2.4-2.9x smaller with Argyris and "
+                         "11-146x with HHJ at h = R/10..R/28, validation/benchmarks/"
+                         "anchor.md); FvK meshes only (the tension-field model's mesh stays "
+                         "inscribed)")
     h_contact: Optional[float] = key(None, doc="mesh size at the contact line(s); "
                                                "null = from the physics", unit="m", gt=0.0)
     h_wrinkle: Optional[float] = key(None, doc="mesh size in the wrinkled zone; "

@@ -16,8 +16,8 @@ error then cancels for an axisymmetric state and is reduced for smooth ones; wha
 is the chords' wiggle of zero mean. The vertices stay on one circle (radius ρ), so the
 element code that reads the boundary's circle from its vertices (Argyris' exact-circle
 frames, ``fvkfem.fem.argyris``) sees a circle of radius ρ. Measured on the clamped-and-held
-plate with Argyris (validation/benchmarks/anchor.md): the error of w(0) falls 2.6-2.9x at
-equal DOFs.
+plate (validation/benchmarks/anchor.md against the anchor run before it): the error of
+w(0) falls 2.4-2.9x with Argyris and 11-146x with HHJ at h = 0.1 .. 0.035 and equal DOFs.
 """
 
 from __future__ import annotations
@@ -57,6 +57,7 @@ def equal_area_outer(raw):
     area2 = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0])
     if np.any(area2 <= 0):
         raise NumericalError(f"equal-area outer polygon: moving the edge out by a factor "
-                             f"{k:.8f} turns {int(np.sum(area2 <= 0))} triangles over (layers "
-                             "thinner than the chords' sagitta); use outer_polygon: inscribed")
+                             f"{k:.8f} turns {int(np.sum(area2 <= 0))} triangles over (a "
+                             "sliver at the edge thinner than the move, ~(k - 1) R_out); use "
+                             "outer_polygon: inscribed")
     return replace(raw, points=p)

@@ -13,7 +13,9 @@ Where the reference is the 2D tension field of the scene (several drops, an off-
 drop: ``ref.tension_field_2d``), each drop is also measured against it
 (:func:`tension_field_comparison`): the hoop stress inside that drop's tension-field
 wrinkled zone, and the zone's extent per angular window, stress-based and
-amplitude-based (:mod:`fvkfem.analysis.zones`), with ``errors.vs_tension_field_2d``.
+amplitude-based, and its outer edge read from the taut field beyond it, of the FvK state
+and of the tension field alike, where that reading is valid (``OUTER_FIELD_VALID``)
+(:mod:`fvkfem.analysis.zones`), with ``errors.vs_tension_field_2d``.
 
 The summary's top-level keys are the first drop's values (the contract); ``drops``
 holds every drop's. On a cyclic sector, points are rotated into the sector before
@@ -34,7 +36,7 @@ from fvkfem.analysis.resolution import amplitude_error, elements_per_wavelength
 from fvkfem.analysis.sampling import state_sampler
 from fvkfem.analysis.tension_field import stress_extent
 from fvkfem.analysis.wrinkles import AzimuthalSpectrum, analyse_wrinkles, azimuthal_spectrum
-from fvkfem.analysis.zones import (Disc, PolarZone, amplitude_extent_windows, hoop_in_zone,
+from fvkfem.analysis.zones import (DiscObstacle, PolarZone, amplitude_extent_windows, hoop_in_zone,
                                    outer_field_extent_windows, stress_extent_windows,
                                    window_centres, window_room)
 from fvkfem.case.scene import Scene
@@ -241,7 +243,9 @@ def _outer_field_windows(q: dict, scene: Scene, ref: Reference, k: int, zone: Po
         if z is not None:
             others.append(z)
         dn = scene.drops_nd[j]
-        others.append(Disc(tuple(dn.center), dn.radius + 6.0 * ell))
+        others.append(DiscObstacle(tuple(dn.center), dn.radius + 6.0 * ell))
+    if scene.is_annulus and scene.inner_radius_nd:
+        others.append(DiscObstacle((0.0, 0.0), float(scene.inner_radius_nd)))
     n = t_hi.size
     room = window_room(zone.center, scene.outer_radius_nd, others, n=n,
                        step=scene.drops_nd[k].radius / 100.0)
@@ -302,7 +306,8 @@ def tension_field_comparison(q: dict, wfun, scene: Scene, ref: Reference, k: int
             "definition": "per window: sigma_tt = A - B/r^2 fitted to the window's "
                           "bin-averaged hoop stress on r in [(L_TFT + rho)/2, 0.98 rho] "
                           "(L_TFT the tension field's window mean edge, rho the room to the "
-                          "sheet's edge or another drop's zone), read as (B/A)^(1/2); of "
+                          "sheet's edge, another drop's zone or wet disc, or the hole), read "
+                          "as (B/A)^(1/2); of "
                           "the FvK state (L_O) and of the tension field's own stresses "
                           "(tension_field_L_O); valid (kept in L_O, tension_field_L_O) "
                           f"where the latter is within {OUTER_FIELD_VALID:g} of L_TFT"}

@@ -197,6 +197,11 @@ def solve_tension_field_2d(scene: Scene, bundle: Any = None, *, refinement: floa
                      "solved on it without the periodic pairing (full-sheet meshes only)")
     if scene.sector not in (None, "none"):
         diags.append("tension field: discretization.sector is ignored (full sheet)")
+    src = getattr(scene.source, "discretization", None)
+    if getattr(src, "outer_polygon", "inscribed") != "inscribed":
+        diags.append("tension field: discretization.outer_polygon is not applied to the "
+                     "tension field's own mesh (its outer polygon is inscribed: an area "
+                     "deficit ~ (h/R_out)^2/6 ~ 4e-4 at its h_far = R_out/21)")
     P = relaxed_problem(scene, bundle if isinstance(bundle, MeshBundle) else bundle.mesh, ctx,
                         eta=eta)
     keep = (10.0 * eta, eta) if sensitivity else (eta,)

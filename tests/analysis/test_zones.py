@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from fvkfem.analysis.zones import (Disc, PolarZone, amplitude_extent_windows, hoop_in_zone,
+from fvkfem.analysis.zones import (DiscObstacle, PolarZone, amplitude_extent_windows, hoop_in_zone,
                                    hoop_stress, outer_field_extent_windows,
                                    stress_extent_windows, window_centres, window_room)
 
@@ -63,9 +63,14 @@ def test_window_room_is_the_distance_to_the_edge_or_an_obstacle():
     for j in range(18):
         expect = min(ray(2 * math.pi * f / 18) for f in (j, j + 0.5, j + 1))
         assert room[j] == pytest.approx(expect, rel=1e-12)
-    cut = window_room(c, 3.0, [Disc((2.0, 0.0), 0.5)], n=18, step=1e-3)
+    cut = window_room(c, 3.0, [DiscObstacle((2.0, 0.0), 0.5)], n=18, step=1e-3)
     assert cut[0] == pytest.approx(1.0, abs=2e-3) and cut[17] == pytest.approx(1.0, abs=2e-3)
     assert np.allclose(cut[2:16], room[2:16])
+    # an annulus' hole of radius 0.2 at the origin: from c = (0.5, 0) the window facing it
+    # ([180, 200] deg; its edge ray at 180 deg meets the hole at 0.3) stops there
+    hole = window_room(c, 3.0, [DiscObstacle((0.0, 0.0), 0.2)], n=18, step=1e-3)
+    assert hole[9] == pytest.approx(0.3, abs=2e-3) and hole[8] == pytest.approx(0.3, abs=2e-3)
+    assert hole[0] == pytest.approx(room[0])
 
 
 @pytest.mark.parametrize("residual", [0.0, 0.02])

@@ -135,3 +135,29 @@ def test_the_case_key_reaches_the_mesh_of_a_run(tmp_path):
         dofs[pol] = s["dofs"]
     assert dofs["inscribed"] == dofs["equal_area"]
     assert abs(errs["equal_area"]) < 0.75 * abs(errs["inscribed"]), errs
+
+
+def test_the_tension_field_model_says_it_keeps_its_inscribed_polygon(tmp_path):
+    """``model.tension_field`` meshes its own sheet (workflow.tension_field_spec): a case
+    asking for the equal-area polygon gets a diagnostic, not a silent change; without
+    the key, none."""
+    import yaml
+
+    from fvkfem.case.loader import load_case
+    from fvkfem.case.scene import Scene
+    from fvkfem.workflow.tension_field import solve_tension_field_2d
+
+    root = Path(__file__).resolve().parents[2]
+    c = yaml.safe_load((root / "cases" / "two_drops.yaml").read_text())
+    c.pop("continuation", None)
+    c["model"] = {"tension_field": True}
+    notes = {}
+    for pol in ("inscribed", "equal_area"):
+        c["discretization"]["outer_polygon"] = pol
+        f = tmp_path / f"{pol}.yaml"
+        f.write_text(yaml.safe_dump(c))
+        tf = solve_tension_field_2d(Scene.from_case(load_case(f)), refinement=0.2,
+                                    sensitivity=False, keep_fields=False)
+        notes[pol] = [d for d in tf.diagnostics if "outer_polygon" in d]
+    assert notes["inscribed"] == []
+    assert len(notes["equal_area"]) == 1 and "inscribed" in notes["equal_area"][0]
