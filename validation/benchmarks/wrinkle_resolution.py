@@ -47,10 +47,15 @@ def case_for(element: str, n: float, start: float) -> dict:
 
 
 def run(out: Path, element: str, ns: list[float], start: float) -> None:
+    run_cases(out, [case_for(element, n, start) for n in ns])
+
+
+def run_cases(out: Path, cases: list[dict]) -> None:
+    """Each case as ``fvkfem run CASE --out OUT/NAME --allow-coarse --quiet`` on one
+    thread (a folder with a summary is kept, not run again)."""
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-    for n in ns:
-        c = case_for(element, n, start)
+    for c in cases:
         f = out / f"{c['name']}.yaml"
         f.write_text(yaml.safe_dump(c, sort_keys=False))
         if (out / c["name"] / "summary.json").is_file():
