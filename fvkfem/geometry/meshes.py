@@ -35,12 +35,12 @@ from .budget import (MeshEstimate, available_memory, check_mesh, estimate,
                      estimate_vertices, memory_estimate, wrinkle_resolution)
 from .builders import BUILDER_VERSION, RawMesh, build_raw
 from .bundle import ContactLine, MeshBundle, Periodic, bundle_from_raw, chord_area
-from .polygon import equal_area_outer
 from .cache import (cache_key, cache_path, default_cache_dir, key_payload, read_cached,
                     save_raw)
 from .from_scene import geometry_from_scene
 from .gmsh_import import GMSH_LIBS_MESSAGE, GmshImportError, import_gmsh
 from .layered import fit_layers
+from .polygon import equal_area_outer
 from .quality import Quality, mesh_quality
 from .shapes import Annulus, Circle, Disc, Geometry, Sector
 from .sizing import size_at
