@@ -46,6 +46,13 @@ AMPLITUDE_LAW: dict[str, AmplitudeLaw] = {
     "morley": AmplitudeLaw(e10=0.128, p=1.67, n_range=(12.0, 64.0),
                            scene="the quickstart's sector (eps^-1 = 995, N = 23), "
                                  "2026-12-18"),
+    # fitted over mesh n = 5.2 .. 15.2 (A(inf) = 1.6648 um, p = 3.24; residuals <= 1e-5
+    # relative; the fit through the three coarser meshes had predicted the finest one
+    # to 6e-5); from below: the amplitude grows with n
+    "argyris": AmplitudeLaw(e10=-9.35e-4, p=3.24, n_range=(5.0, 16.0),
+                            scene="the quickstart drop on the full disc, seeded (eps^-1 = "
+                                  "995, N = 21), 2026-12-18",
+                            source="validation/benchmarks/wrinkle_resolution_full_disc.md"),
 }
 
 

@@ -471,7 +471,7 @@ def _amplitude_resolution(wr: dict | None, problem: FvKProblem, scene: Scene,
     est = amplitude_error(element, n)
     wr["elements_per_wavelength"] = n
     wr["amplitude_error_estimate"] = est
-    if est is None or est["relative"] <= AMPLITUDE_ERROR_NOTE:
+    if est is None or abs(est["relative"]) <= AMPLITUDE_ERROR_NOTE:
         return None
     where = "" if est["inside_measured_range"] else ", outside the n it was measured over"
     return (f"wrinkle amplitude: about {100 * est['relative']:+.0f} % discretisation error "

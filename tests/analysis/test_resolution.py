@@ -62,5 +62,15 @@ def test_amplitude_error_follows_the_measured_law():
     assert e["relative"] == pytest.approx(0.0298, abs=0.002)
     assert amplitude_error("morley", 48.0)["relative"] == pytest.approx(0.0095, abs=0.001)
     assert not amplitude_error("morley", 5.0)["inside_measured_range"]
-    assert amplitude_error("hhj", 24.0) is None and amplitude_error("argyris", 24.0) is None
+    assert amplitude_error("hhj", 24.0) is None
     assert amplitude_error("morley", None) is None
+
+
+def test_argyris_law_is_the_full_disc_series():
+    """validation/benchmarks/wrinkle_resolution_full_disc.md: against its fitted A(inf),
+    Argyris' amplitude was -0.78 % at n = 5.19 and -0.14 % at n = 8.87 (from below)."""
+    e = amplitude_error("argyris", 5.19)
+    assert e["relative"] == pytest.approx(-0.0078, abs=0.0005)
+    assert amplitude_error("argyris", 8.87)["relative"] == pytest.approx(-0.0014, abs=0.0002)
+    assert e["inside_measured_range"] and "full_disc" in e["source"]
+    assert not amplitude_error("argyris", 30.0)["inside_measured_range"]
