@@ -167,21 +167,20 @@ def _rate_table(eps: np.ndarray, per_drop: list[list[dict[str, Any]]],
                              for d in per_drop])
             finite = bool(np.all(np.isfinite(vals)) and np.all(vals > 0))
             p = fit_rate(1.0 / eps, vals) if finite else float("nan")
+            row = {"drop": k + 1, "quantity": q,
+                   **{f"|err| at {e:g}": v for e, v in zip(eps, vals)},
+                   "fitted p (|err| ~ eps^p)": p, "window": "reported",
+                   "bound at largest eps^-1": None, "pass": None}
+            rows.append(row)
             if q in REPORTED:
-                rows.append({"drop": k + 1, "quantity": q,
-                             **{f"|err| at {e:g}": v for e, v in zip(eps, vals)},
-                             "fitted p (|err| ~ eps^p)": p, "window": "reported",
-                             "bound at largest eps^-1": None, "pass": None})
                 continue
             good = bool(finite and window[0] <= p <= window[1] and vals[-1] <= bounds[q])
             if q == "L_O_outer_field_mean_abs":
                 good = good and all((d[k].get("outer-field windows") or 0) >= MIN_OUTER_WINDOWS
                                     for d in per_drop)
             ok = ok and good
-            rows.append({"drop": k + 1, "quantity": q,
-                         **{f"|err| at {e:g}": v for e, v in zip(eps, vals)},
-                         "fitted p (|err| ~ eps^p)": p, "window": f"[{window[0]:g}, {window[1]:g}]",
-                         "bound at largest eps^-1": bounds[q], "pass": good})
+            row.update({"window": f"[{window[0]:g}, {window[1]:g}]",
+                        "bound at largest eps^-1": bounds[q], "pass": good})
     return rows, ok
 
 

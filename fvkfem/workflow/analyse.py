@@ -289,8 +289,8 @@ def tension_field_comparison(q: dict, wfun, scene: Scene, ref: Reference, k: int
     of = _outer_field_windows(q, scene, ref, k, zone, t_hi, elements, ell)
 
     def si(v, mask=None):
-        return [None if not np.isfinite(x) or (mask is not None and not mask[i])
-                else float(x) * L for i, x in enumerate(v)]
+        return [None if x is None or (mask is not None and not mask[i]) else x * L
+                for i, x in enumerate(_finite(v))]
     windows: dict[str, Any] = {"angle": window_centres(s_lo.size).tolist(),
                                "tension_field": {"L_I": si(t_lo), "L_O": si(t_hi)},
                                "stress": {"L_I": si(s_lo), "L_O": si(s_hi)},
